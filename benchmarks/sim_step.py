@@ -1,0 +1,56 @@
+"""Cost of one physics step and of one state read of the simulated Baxter.
+
+Prints the median per-step time of the world with Baxter (both arms under
+their joint controllers), the median time to read one arm's q, q̇ and τ, and
+the time of the model quantities the controller reads each tick (Jacobian,
+gravity torques). Last stdout line: one JSON object.
+
+    python benchmarks/sim_step.py
+"""
+
+import json
+import time
+
+import numpy as np
+
+from dressing.sim.baxter import Baxter
+from dressing.sim.scene import Scene
+
+
+def median_us(fn, repeats: int, batch: int = 50) -> float:
+    """Median over ``repeats`` batches of the per-call time of ``fn``, µs."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(batch):
+            fn()
+        times.append((time.perf_counter() - start) / batch)
+    return float(np.median(times) * 1e6)
+
+
+def main() -> None:
+    with Scene() as scene:
+        robot = Baxter(scene)
+        robot.command_velocities("right", np.array([0.05, -0.05, 0.05, 0.05, 0.0, -0.05, 0.0]))
+        scene.step(100)
+        step_us = median_us(scene.step, repeats=100)
+
+        def read_state():
+            robot.joint_positions("right")
+            robot.joint_velocities("right")
+            robot.joint_torques("right")
+
+        figures = {
+            "step_us": step_us,
+            "state_read_us": median_us(read_state, repeats=100),
+            "jacobian_us": median_us(lambda: robot.jacobian("right"), repeats=100),
+            "gravity_us": median_us(lambda: robot.gravity_torques("right"), repeats=100),
+            "time_step_s": scene.time_step,
+        }
+    for key, value in figures.items():
+        print(f"{key:>15}: {value:.4g}")
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""The paper's experiments (Section V): trial runner, metrics, sweeps, reproduction."""

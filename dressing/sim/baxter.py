@@ -1,0 +1,493 @@
+"""The Baxter robot in pybullet (Section V-A).
+
+Loads the real Baxter URDF and meshes from the installed ``example-robot-data``
+package, looks joints and links up by name, and implements
+:class:`dressing.interface.RobotArm`: joint state, measured torques (with
+optional series-elastic sensor noise), Jacobians, model torques and clamped
+joint-velocity commands for each arm.
+
+The joint controller runs every physics step (a :class:`Scene` pre-step
+callback): a pybullet motor per joint, its torque bounded by Baxter's effort
+limit, tracks a velocity set-point that approaches the last command with
+bounded joint acceleration, and the set-point's integral as position. The bound stands in for the smooth, compliant
+joint control of the real robot: pybullet's motors otherwise reach a
+commanded velocity within one physics step, and eq 2 reads that arm inertia as
+an external force (simulation notes in ``PAPER_NOTES.md``).
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pybullet as pb
+
+from dressing.interface import ARM_JOINTS, ARMS
+from dressing.sim.scene import Scene, quiet_stdout
+
+URDF_IN_SHARE = "example-robot-data/robots/baxter_description/urdf/baxter.urdf"
+
+NEUTRAL_POSTURE = {
+    "right": np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]),
+    "left": np.array([0.0, -0.55, 0.0, 0.75, 0.0, 1.26, 0.0]),
+}
+"""Rethink's untucked "neutral" arm posture, rad, in :data:`ARM_JOINTS` order."""
+
+
+def baxter_share_dir() -> Path:
+    """The ``cmeel.prefix/share`` folder of the installed ``example-robot-data``.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If the ``example-robot-data`` package is not installed or ships no Baxter.
+    """
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError as err:
+        raise ModuleNotFoundError(
+            "Baxter's URDF comes from the PyPI package 'example-robot-data', which is "
+            "not installed: pip install example-robot-data"
+        ) from err
+    share = Path(dist.locate_file("cmeel.prefix/share"))
+    if not (share / URDF_IN_SHARE).is_file():
+        raise ModuleNotFoundError(
+            f"the installed 'example-robot-data' {dist.version} has no {URDF_IN_SHARE} under {share}"
+        )
+    return share
+
+
+@dataclass(frozen=True)
+class BaxterConfig:
+    """How the simulated Baxter is built and sensed.
+
+    Attributes
+    ----------
+    torque_noise_std : float or tuple of 7 floats
+        Standard deviation of the Gaussian noise added to each measured joint
+        torque, N·m, standing in for series-elastic torque sensing. 0 (default)
+        turns it off. :data:`SEA_TORQUE_NOISE_STD` is our default "on" value.
+    seed : int
+        Seed of the torque-noise generator (one generator per robot).
+    max_joint_acceleration : float or None
+        Bound on the change of each joint's velocity set-point, rad/s². None
+        applies commands in one physics step (pybullet's plain motors).
+    position_gain : float
+        Weight of the position error in each joint motor (pybullet's
+        ``positionGain``: the fraction of the error corrected per step). The
+        motors track the integral of the velocity set-point, so a still
+        command holds the arm where it is instead of letting it creep.
+    """
+
+    torque_noise_std: float | tuple[float, ...] = 0.0
+    seed: int = 0
+    max_joint_acceleration: float | None = 2.0
+    position_gain: float = 0.05
+
+
+SEA_TORQUE_NOISE_STD = (0.5, 0.5, 0.5, 0.5, 0.1, 0.1, 0.1)
+"""Our simulated torque-sensor noise, N·m per joint (s0..w2).
+
+Ours, not the paper's: Baxter's series-elastic actuators report torques with
+sub-N·m noise at rest; we use 0.5 N·m on the large shoulder/elbow joints and
+0.1 N·m on the wrist."""
+
+
+class Baxter:
+    """Baxter loaded into a :class:`Scene`, implementing :class:`RobotArm`.
+
+    Parameters
+    ----------
+    scene : Scene
+        The world to load into; the robot's base frame is the world frame.
+    config : BaxterConfig, optional
+        Sensing and joint-control settings.
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If ``example-robot-data`` is not installed.
+    """
+
+    def __init__(self, scene: Scene, config: BaxterConfig | None = None):
+        self.scene = scene
+        self.config = config or BaxterConfig()
+        c = self.client = scene.client
+        share = baxter_share_dir()
+        pb.setAdditionalSearchPath(str(share), physicsClientId=c)
+        with quiet_stdout():
+            self.body = pb.loadURDF(
+                str(share / URDF_IN_SHARE),
+                useFixedBase=True,
+                flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MERGE_FIXED_LINKS,
+                physicsClientId=c,
+            )
+        self._joint_index: dict[str, int] = {}
+        self._link_index: dict[str, int] = {}
+        self._movable: list[int] = []
+        lower, upper, vmax, effort = [], [], [], []
+        for j in range(pb.getNumJoints(self.body, physicsClientId=c)):
+            info = pb.getJointInfo(self.body, j, physicsClientId=c)
+            self._joint_index[info[1].decode()] = j
+            self._link_index[info[12].decode()] = j
+            if info[2] != pb.JOINT_FIXED:
+                self._movable.append(j)
+            lower.append(info[8])
+            upper.append(info[9])
+            effort.append(info[10])
+            vmax.append(info[11])
+            pb.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0,
+                              jointDamping=0.0, physicsClientId=c)
+        self._dof_of_joint = {j: k for k, j in enumerate(self._movable)}
+        self._arm_joints = {arm: [self.joint_index(f"{arm}_{n}") for n in ARM_JOINTS] for arm in ARMS}
+        self._arm_dofs = {arm: np.array([self._dof_of_joint[j] for j in js]) for arm, js in self._arm_joints.items()}
+        self._lower = {arm: np.array([lower[j] for j in js]) for arm, js in self._arm_joints.items()}
+        self._upper = {arm: np.array([upper[j] for j in js]) for arm, js in self._arm_joints.items()}
+        self._vmax = {arm: np.array([vmax[j] for j in js]) for arm, js in self._arm_joints.items()}
+        self._effort = {arm: np.array([effort[j] for j in js]) for arm, js in self._arm_joints.items()}
+        self._gripper_link = {arm: self.link_index(f"{arm}_wrist") for arm in ARMS}
+        self._gripper_in_wrist = {arm: fixed_offset(share / URDF_IN_SHARE, f"{arm}_gripper", f"{arm}_wrist")
+                                  for arm in ARMS}
+        self._wrist_frames = {}
+        for arm, link in self._gripper_link.items():
+            dyn = pb.getDynamicsInfo(self.body, link, physicsClientId=c)
+            inertial_rot = np.asarray(dyn[4])
+            self._wrist_frames[arm] = (np.asarray(dyn[3]), quat_conjugate(inertial_rot),
+                                       self._gripper_in_wrist[arm][1])
+        std = np.broadcast_to(np.asarray(self.config.torque_noise_std, float), (7,)).copy()
+        if np.any(std < 0) or not np.all(np.isfinite(std)):
+            raise ValueError(f"torque_noise_std must be finite and >= 0, got {self.config.torque_noise_std}")
+        self._noise_std = std
+        self._rng = np.random.default_rng(self.config.seed)
+        self._command = {arm: np.zeros(7) for arm in ARMS}
+        self._setpoint = {arm: np.zeros(7) for arm in ARMS}
+        self._setpoint_accel = {arm: np.zeros(7) for arm in ARMS}
+        self._reference = {arm: np.zeros(7) for arm in ARMS}
+        self._motor_force: dict[str, list[float]] = {}
+        for arm in ARMS:
+            self.reset_arm(arm, NEUTRAL_POSTURE[arm])
+        self._hold_other_joints()
+        scene.add_pre_step(self._joint_control)
+
+    # ---------------------------------------------------------------- lookup
+    def joint_index(self, name: str) -> int:
+        """pybullet index of the joint called ``name`` (e.g. ``"right_e1"``)."""
+        try:
+            return self._joint_index[name]
+        except KeyError:
+            raise ValueError(f"Baxter has no joint {name!r}") from None
+
+    def link_index(self, name: str) -> int:
+        """pybullet index of the link called ``name`` (e.g. ``"right_gripper"``)."""
+        try:
+            return self._link_index[name]
+        except KeyError:
+            raise ValueError(f"Baxter has no link {name!r}") from None
+
+    def arm_joint_indices(self, arm: str) -> list[int]:
+        """pybullet joint indices of ``arm``'s s0..w2."""
+        return list(self._arm_joints[self._check_arm(arm)])
+
+    def gripper_link(self, arm: str) -> int:
+        """pybullet link index of the link that carries ``arm``'s gripper (the wrist, with the hand merged in)."""
+        return self._gripper_link[self._check_arm(arm)]
+
+    def joint_limits(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper joint limits of ``arm``, rad, shapes (7,)."""
+        arm = self._check_arm(arm)
+        return self._lower[arm].copy(), self._upper[arm].copy()
+
+    def velocity_limits(self, arm: str) -> np.ndarray:
+        """URDF joint velocity limits of ``arm``, rad/s, shape (7,)."""
+        return self._vmax[self._check_arm(arm)].copy()
+
+    def effort_limits(self, arm: str) -> np.ndarray:
+        """URDF joint effort limits of ``arm``, N·m, shape (7,)."""
+        return self._effort[self._check_arm(arm)].copy()
+
+    # ----------------------------------------------------------------- state
+    def joint_positions(self, arm: str) -> np.ndarray:
+        """q of ``arm``, rad, shape (7,)."""
+        return np.array([s[0] for s in self._states(arm)])
+
+    def joint_velocities(self, arm: str) -> np.ndarray:
+        """q̇ of ``arm``, rad/s, shape (7,)."""
+        return np.array([s[1] for s in self._states(arm)])
+
+    def joint_torques(self, arm: str) -> np.ndarray:
+        """Measured joint torques τ of ``arm``, N·m, shape (7,).
+
+        The torque each joint motor applied in the last physics step, plus the
+        configured Gaussian sensor noise (drawn from the robot's own seeded
+        generator, so the same seed gives the same readings).
+        """
+        tau = np.array([s[3] for s in self._states(arm)])
+        if self._noise_std.any():
+            tau += self._rng.normal(0.0, 1.0, 7) * self._noise_std
+        return tau
+
+    def gravity_torques(self, arm: str) -> np.ndarray:
+        """Model gravity torques g(q) of ``arm`` at the current q, N·m, shape (7,)."""
+        return self.inverse_dynamics(arm, np.zeros(7), np.zeros(7))
+
+    def inverse_dynamics(self, arm: str, qdot: np.ndarray, qddot: np.ndarray) -> np.ndarray:
+        """Model torques M(q)q̈ + C(q, q̇)q̇ + g(q) of ``arm``, N·m, shape (7,).
+
+        Parameters
+        ----------
+        qdot, qddot : ndarray, shape (7,)
+            Joint velocities (rad/s) and accelerations (rad/s²) of ``arm``;
+            the robot's other joints count as still.
+        """
+        arm = self._check_arm(arm)
+        qdot = self._check_vector(qdot, "qdot")
+        qddot = self._check_vector(qddot, "qddot")
+        q_all = [s[0] for s in pb.getJointStates(self.body, self._movable, physicsClientId=self.client)]
+        v_all = np.zeros(len(self._movable))
+        a_all = np.zeros(len(self._movable))
+        v_all[self._arm_dofs[arm]] = qdot
+        a_all[self._arm_dofs[arm]] = qddot
+        tau = pb.calculateInverseDynamics(self.body, q_all, v_all.tolist(), a_all.tolist(),
+                                          physicsClientId=self.client)
+        return np.asarray(tau)[self._arm_dofs[arm]]
+
+    def task_pose(self, arm: str, offset: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Pose of a point fixed to ``arm``'s gripper.
+
+        Computed in double precision from the link's centre-of-mass frame
+        (pybullet reports the URDF link frame, and composes transforms, in
+        single precision).
+
+        Parameters
+        ----------
+        offset : ndarray, shape (3,), optional
+            The point in the gripper frame (the URDF's ``{arm}_gripper``
+            endpoint frame), m; the endpoint itself by default.
+
+        Returns
+        -------
+        position : ndarray, shape (3,)
+            m, base frame.
+        orientation : ndarray, shape (4,)
+            Gripper orientation quaternion, xyzw, base frame.
+        """
+        arm = self._check_arm(arm)
+        state = pb.getLinkState(self.body, self._gripper_link[arm], computeForwardKinematics=True,
+                                physicsClientId=self.client)
+        com_pos, com_in_link_rot, gripper_rot = self._wrist_frames[arm]
+        link_rot = quat_multiply(np.asarray(state[1]), com_in_link_rot)
+        point = self._point_in_wrist(arm, offset)
+        position = np.asarray(state[0]) + quat_to_matrix(link_rot) @ (point - com_pos)
+        return position, quat_multiply(link_rot, gripper_rot)
+
+    def gripper_pose(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
+        """Position (3,) m and orientation (4,) xyzw of ``arm``'s gripper endpoint."""
+        return self.task_pose(arm)
+
+    def jacobian(self, arm: str, offset: np.ndarray | None = None) -> np.ndarray:
+        """Geometric Jacobian of a point fixed to ``arm``'s gripper, shape (6, 7).
+
+        Rows 0-2 map q̇ to the point's linear velocity (m/s per rad/s), rows
+        3-5 to the gripper's angular velocity, base frame.
+
+        Parameters
+        ----------
+        offset : ndarray, shape (3,), optional
+            The point in the gripper frame, m; the endpoint by default.
+        """
+        arm = self._check_arm(arm)
+        q_all = [s[0] for s in pb.getJointStates(self.body, self._movable, physicsClientId=self.client)]
+        zeros = [0.0] * len(q_all)
+        lin, ang = pb.calculateJacobian(self.body, self._gripper_link[arm], self._point_in_wrist(arm, offset).tolist(),
+                                        q_all, zeros, zeros, physicsClientId=self.client)
+        cols = self._arm_dofs[arm]
+        return np.vstack([np.asarray(lin)[:, cols], np.asarray(ang)[:, cols]])
+
+    def _point_in_wrist(self, arm: str, offset) -> np.ndarray:
+        position, rotation = self._gripper_in_wrist[arm]
+        if offset is None:
+            return position
+        return position + quat_to_matrix(rotation) @ self._check_vector(offset, "offset", 3)
+
+    # --------------------------------------------------------------- command
+    def command_velocities(self, arm: str, qdot: np.ndarray) -> np.ndarray:
+        """Command ``arm``'s joint velocities, rad/s.
+
+        The vector is scaled as a whole, so its direction is kept, until every
+        joint is within its URDF velocity limit. Each motor's torque is
+        bounded by the joint's URDF effort limit on top of the model gravity
+        torque |g_i(q)| (updated at every command): Baxter's s1 counterbalance
+        springs and its gravity-compensating joint controller, without which
+        the URDF's 50 N·m cannot even hold s1 in the neutral posture (it needs
+        51 N·m). The command holds until the next call; the other arm keeps
+        its own last command.
+
+        Parameters
+        ----------
+        qdot : ndarray, shape (7,)
+            Joint velocities in :data:`ARM_JOINTS` order, rad/s.
+
+        Returns
+        -------
+        ndarray, shape (7,)
+            The velocities actually commanded, after clamping.
+
+        Raises
+        ------
+        ValueError
+            For an unknown arm, a vector that is not of length 7, or a NaN/inf entry.
+        """
+        arm = self._check_arm(arm)
+        qdot = self._check_vector(qdot, "qdot")
+        self._command[arm] = clamp_velocities(qdot, self._vmax[arm])
+        self._update_motor_force(arm)
+        return self._command[arm].copy()
+
+    def commanded_motion(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
+        """The joint controller's current velocity set-point (7,) rad/s and its rate (7,) rad/s²."""
+        arm = self._check_arm(arm)
+        return self._setpoint[arm].copy(), self._setpoint_accel[arm].copy()
+
+    def reset_arm(self, arm: str, q: np.ndarray) -> None:
+        """Teleport ``arm`` to ``q`` (7,) rad at rest and zero its command."""
+        arm = self._check_arm(arm)
+        q = self._check_vector(q, "q")
+        for j, qj in zip(self._arm_joints[arm], q):
+            pb.resetJointState(self.body, j, float(qj), 0.0, physicsClientId=self.client)
+        self._command[arm] = np.zeros(7)
+        self._setpoint[arm] = np.zeros(7)
+        self._setpoint_accel[arm] = np.zeros(7)
+        self._reference[arm] = q.copy()
+        self._update_motor_force(arm)
+
+    def _update_motor_force(self, arm: str) -> None:
+        self._motor_force[arm] = (self._effort[arm] + np.abs(self.gravity_torques(arm))).tolist()
+
+    def _joint_control(self, dt: float) -> None:
+        a_max = self.config.max_joint_acceleration
+        for arm in ARMS:
+            previous = self._setpoint[arm]
+            if a_max is None:
+                new = self._command[arm]
+            else:
+                new = previous + np.clip(self._command[arm] - previous, -a_max * dt, a_max * dt)
+            self._setpoint_accel[arm] = (new - previous) / dt
+            self._setpoint[arm] = new
+            self._reference[arm] = self._reference[arm] + new * dt
+            pb.setJointMotorControlArray(
+                self.body, self._arm_joints[arm], pb.POSITION_CONTROL,
+                targetPositions=self._reference[arm].tolist(), targetVelocities=new.tolist(),
+                positionGains=[self.config.position_gain] * 7, velocityGains=[1.0] * 7,
+                forces=self._motor_force[arm], physicsClientId=self.client,
+            )
+
+    def _hold_other_joints(self) -> None:
+        arm_joints = {j for js in self._arm_joints.values() for j in js}
+        others = [j for j in self._movable if j not in arm_joints]
+        fingers = [j for j in others if "gripper" in pb.getJointInfo(self.body, j, physicsClientId=self.client)[1].decode()]
+        free = [j for j in others if j not in fingers]
+        positions = [s[0] for s in pb.getJointStates(self.body, fingers, physicsClientId=self.client)]
+        pb.setJointMotorControlArray(self.body, fingers, pb.POSITION_CONTROL, targetPositions=positions,
+                                     forces=[20.0] * len(fingers), physicsClientId=self.client)
+        pb.setJointMotorControlArray(self.body, free, pb.VELOCITY_CONTROL, targetVelocities=[0.0] * len(free),
+                                     forces=[0.0] * len(free), physicsClientId=self.client)
+
+    # ---------------------------------------------------------------- checks
+    def _states(self, arm: str):
+        return pb.getJointStates(self.body, self._arm_joints[self._check_arm(arm)], physicsClientId=self.client)
+
+    @staticmethod
+    def _check_arm(arm: str) -> str:
+        if arm not in ARMS:
+            raise ValueError(f"unknown arm {arm!r}: expected one of {ARMS}")
+        return arm
+
+    @staticmethod
+    def _check_vector(v, name: str, size: int = 7) -> np.ndarray:
+        v = np.asarray(v, dtype=float)
+        if v.shape != (size,):
+            raise ValueError(f"{name} must have shape ({size},), got {v.shape}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{name} has non-finite entries at indices {np.flatnonzero(~np.isfinite(v)).tolist()}")
+        return v
+
+
+def clamp_velocities(qdot: np.ndarray, limits: np.ndarray) -> np.ndarray:
+    """Scale ``qdot`` as a whole so that ``|qdot_i| <= limits_i`` for every joint.
+
+    Parameters
+    ----------
+    qdot, limits : ndarray, shape (n,)
+        Joint velocities and their positive limits, rad/s.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``s * qdot`` with the largest ``s`` in (0, 1] that respects the limits.
+    """
+    ratio = np.max(np.abs(qdot) / limits)
+    return qdot / ratio if ratio > 1.0 else qdot.copy()
+
+
+def fixed_offset(urdf: Path, link: str, ancestor: str) -> tuple[np.ndarray, np.ndarray]:
+    """Pose of ``link`` in ``ancestor``'s frame through the URDF's fixed joints.
+
+    pybullet's ``URDF_MERGE_FIXED_LINKS`` folds fixed links (Baxter's hand and
+    gripper endpoint) into their parent; this recovers where they were.
+
+    Returns
+    -------
+    position : ndarray, shape (3,), m
+    orientation : ndarray, shape (4,), quaternion xyzw
+    """
+    parent_of = {}
+    for joint in ET.parse(urdf).getroot().findall("joint"):
+        origin = joint.find("origin")
+        xyz = np.fromstring(origin.get("xyz", "0 0 0"), sep=" ") if origin is not None else np.zeros(3)
+        rpy = np.fromstring(origin.get("rpy", "0 0 0"), sep=" ") if origin is not None else np.zeros(3)
+        parent_of[joint.find("child").get("link")] = (joint.find("parent").get("link"), joint.get("type"), xyz, rpy)
+    position, rotation = np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0])
+    while link != ancestor:
+        if link not in parent_of or parent_of[link][1] != "fixed":
+            raise ValueError(f"{urdf}: no chain of fixed joints from {link!r} up to {ancestor!r}")
+        link, _, xyz, rpy = parent_of[link]
+        joint_rot = quat_from_rpy(rpy)
+        position = xyz + quat_to_matrix(joint_rot) @ position
+        rotation = quat_multiply(joint_rot, rotation)
+    return position, rotation
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product ``a ⊗ b`` of quaternions in xyzw order, shape (4,)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return np.array([aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx,
+                     aw * bz + ax * by - ay * bx + az * bw,
+                     aw * bw - ax * bx - ay * by - az * bz])
+
+
+def quat_conjugate(q: np.ndarray) -> np.ndarray:
+    """Inverse of a unit quaternion, xyzw, shape (4,)."""
+    return np.array([-q[0], -q[1], -q[2], q[3]])
+
+
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix (3, 3) of a unit quaternion in xyzw order."""
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def quat_from_rpy(rpy: np.ndarray) -> np.ndarray:
+    """Quaternion xyzw of URDF roll-pitch-yaw angles (fixed axes x, y, z), rad."""
+    hr, hp, hy = 0.5 * np.asarray(rpy, float)
+    cr, sr, cp, sp, cy, sy = np.cos(hr), np.sin(hr), np.cos(hp), np.sin(hp), np.cos(hy), np.sin(hy)
+    return np.array([sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy,
+                     cr * cp * sy - sr * sp * cy,
+                     cr * cp * cy + sr * sp * sy])

@@ -1,0 +1,159 @@
+"""The simulated Baxter: kinematics, holding, clamping, determinism, bad input."""
+
+import numpy as np
+import pytest
+
+from dressing.interface import RobotArm
+from dressing.sim.baxter import Baxter, BaxterConfig, SEA_TORQUE_NOISE_STD, baxter_share_dir, clamp_velocities
+from dressing.sim.scene import Scene
+
+
+@pytest.fixture(scope="module")
+def robot():
+    scene = Scene()
+    yield Baxter(scene)
+    scene.close()
+
+
+def random_configurations(robot, n, seed):
+    rng = np.random.default_rng(seed)
+    lower, upper = robot.joint_limits("right")
+    margin = 0.1 * (upper - lower)
+    return rng.uniform(lower + margin, upper - margin, size=(n, 7))
+
+
+def test_baxter_implements_the_robot_interface(robot):
+    assert isinstance(robot, RobotArm)
+    assert baxter_share_dir().is_dir()
+
+
+def test_joints_and_links_by_name(robot):
+    assert robot.joint_index("right_s0") != robot.joint_index("left_s0")
+    assert len(set(robot.arm_joint_indices("right")) | set(robot.arm_joint_indices("left"))) == 14
+    np.testing.assert_allclose(robot.velocity_limits("right"), [1.5, 1.5, 1.5, 1.5, 4.0, 4.0, 4.0])
+    np.testing.assert_allclose(robot.effort_limits("left"), [50, 50, 50, 50, 15, 15, 15])
+    with pytest.raises(ValueError, match="no joint 'right_s9'"):
+        robot.joint_index("right_s9")
+
+
+@pytest.mark.parametrize("offset", [None, np.array([0.0, 0.05, 0.08])])
+def test_jacobian_matches_finite_differences(robot, offset):
+    eps = 1e-5
+    for q0 in random_configurations(robot, 20, seed=1):
+        robot.reset_arm("right", q0)
+        J = robot.jacobian("right", offset)
+        J_fd = np.zeros((3, 7))
+        for i in range(7):
+            for sign in (1.0, -1.0):
+                q = q0.copy()
+                q[i] += sign * eps
+                robot.reset_arm("right", q)
+                J_fd[:, i] += sign * robot.task_pose("right", offset)[0] / (2 * eps)
+        assert np.abs(J[:3] - J_fd).max() <= 1e-6
+
+
+def test_rotational_jacobian_rows_are_joint_axes_of_a_unit_norm(robot):
+    robot.reset_arm("right", random_configurations(robot, 1, seed=2)[0])
+    J = robot.jacobian("right")
+    np.testing.assert_allclose(np.linalg.norm(J[3:], axis=0), 1.0, atol=1e-9)
+
+
+def test_gravity_torques_balance_the_measured_torques_at_rest():
+    with Scene() as scene:
+        robot = Baxter(scene)
+        scene.step(50)
+        tau, g = robot.joint_torques("right"), robot.gravity_torques("right")
+        assert np.abs(g[1]) > 10.0
+        np.testing.assert_allclose(tau, g, atol=0.05)
+
+
+def test_zero_velocity_holds_the_gripper_within_a_millimetre_for_two_seconds():
+    with Scene() as scene:
+        robot = Baxter(scene)
+        start = robot.gripper_pose("right")[0]
+        robot.command_velocities("right", np.zeros(7))
+        scene.step(int(round(2.0 / scene.time_step)))
+        assert np.linalg.norm(robot.gripper_pose("right")[0] - start) < 1e-3
+
+
+def test_command_above_the_limit_is_scaled_keeping_direction(robot):
+    request = np.array([3.0, -0.5, 0.2, 0.0, 6.0, 0.0, -1.0])
+    sent = robot.command_velocities("right", request)
+    assert np.all(np.abs(sent) <= robot.velocity_limits("right") + 1e-12)
+    assert np.isclose(np.max(np.abs(sent) / robot.velocity_limits("right")), 1.0)
+    np.testing.assert_allclose(sent / np.linalg.norm(sent), request / np.linalg.norm(request), atol=1e-12)
+    robot.command_velocities("right", np.zeros(7))
+
+
+def test_commands_within_limits_pass_unchanged():
+    qdot = np.array([0.1, -0.2, 0.3, 0.0, 1.0, -1.0, 0.5])
+    np.testing.assert_array_equal(clamp_velocities(qdot, np.full(7, 1.5)), qdot)
+
+
+def test_velocity_command_moves_the_joint_at_the_commanded_speed():
+    with Scene() as scene:
+        robot = Baxter(scene)
+        q0, left0 = robot.joint_positions("right"), robot.joint_positions("left")
+        robot.command_velocities("right", np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.4]))
+        scene.step(int(round(1.5 / scene.time_step)))
+        assert robot.joint_velocities("right")[6] == pytest.approx(0.4, abs=0.01)
+        assert robot.joint_positions("right")[6] - q0[6] > 0.4
+        np.testing.assert_allclose(robot.joint_positions("left"), left0, atol=1e-3)
+
+
+def run_noisy(seed):
+    with Scene() as scene:
+        robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD, seed=seed))
+        torques = []
+        for k in range(1000):
+            tau = robot.joint_torques("right")
+            torques.append(tau)
+            robot.command_velocities("right", 0.02 * np.sin(0.01 * k) + 0.001 * tau)
+            scene.step()
+        state = np.concatenate([robot.joint_positions("right"), robot.joint_velocities("right")])
+        return state, np.array(torques)
+
+
+def test_same_seed_same_state_with_noise_on():
+    state_a, tau_a = run_noisy(seed=7)
+    state_b, tau_b = run_noisy(seed=7)
+    state_c, tau_c = run_noisy(seed=8)
+    np.testing.assert_array_equal(state_a, state_b)
+    np.testing.assert_array_equal(tau_a, tau_b)
+    assert not np.array_equal(tau_a, tau_c)
+
+
+def test_torque_noise_has_the_configured_spread():
+    with Scene() as scene:
+        robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD, seed=3))
+        scene.step(20)
+        samples = np.array([robot.joint_torques("right") for _ in range(2000)])
+    np.testing.assert_allclose(samples.std(axis=0), SEA_TORQUE_NOISE_STD, rtol=0.1)
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda r: r.joint_positions("middle"), "unknown arm 'middle'"),
+        (lambda r: r.command_velocities("centre", np.zeros(7)), "unknown arm 'centre'"),
+        (lambda r: r.command_velocities("right", np.zeros(6)), r"qdot must have shape \(7,\), got \(6,\)"),
+        (lambda r: r.command_velocities("right", [0, 0, np.nan, 0, 0, 0, 0]), "qdot has non-finite entries at indices \\[2\\]"),
+        (lambda r: r.jacobian("right", np.zeros(2)), r"offset must have shape \(3,\)"),
+    ],
+)
+def test_bad_input_names_the_problem(robot, call, message):
+    with pytest.raises(ValueError, match=message):
+        call(robot)
+
+
+def test_bad_noise_config_is_refused():
+    with Scene() as scene, pytest.raises(ValueError, match="torque_noise_std"):
+        Baxter(scene, BaxterConfig(torque_noise_std=-1.0))
+
+
+def test_snapshot_is_an_rgb_image_of_the_robot(robot):
+    image = robot.scene.render("front", 160, 120)
+    assert image.shape == (120, 160, 3) and image.dtype == np.uint8
+    assert image.std() > 10
+    with pytest.raises(ValueError, match="unknown camera 'ceiling'"):
+        robot.scene.render("ceiling")
