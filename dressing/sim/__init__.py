@@ -1,0 +1,1 @@
+"""The simulated world: pybullet scene, Baxter, the simulated user, the garment."""
