@@ -53,3 +53,6 @@ class RobotArm(Protocol):
 
     def command_velocities(self, arm: str, qdot: np.ndarray) -> np.ndarray:
         """Send joint velocities (7,) rad/s; returns what was actually commanded."""
+
+    def commanded_motion(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
+        """The joint controller's velocity set-point (7,) rad/s and its rate of change (7,) rad/s²."""

@@ -306,6 +306,32 @@ class Baxter:
         cols = self._arm_dofs[arm]
         return np.vstack([np.asarray(lin)[:, cols], np.asarray(ang)[:, cols]])
 
+    def attachment_frame(self, arm: str, offset: np.ndarray | None = None) -> tuple[int, np.ndarray, np.ndarray]:
+        """Where to attach a body to ``arm``'s gripper with ``pybullet.createConstraint``.
+
+        pybullet's constraint frames are relative to the link's centre-of-mass
+        frame; this gives the gripper frame, moved to ``offset``, in it.
+
+        Parameters
+        ----------
+        offset : ndarray, shape (3,), optional
+            The attachment point in the gripper frame, m.
+
+        Returns
+        -------
+        link : int
+            pybullet link index to pass as the parent link.
+        position : ndarray, shape (3,)
+            m, in that link's centre-of-mass frame.
+        orientation : ndarray, shape (4,)
+            The gripper frame's orientation in it, xyzw.
+        """
+        arm = self._check_arm(arm)
+        com_pos, com_in_link_rot, gripper_rot = self._wrist_frames[arm]
+        to_com = quat_conjugate(com_in_link_rot)
+        position = quat_to_matrix(to_com) @ (self._point_in_wrist(arm, offset) - com_pos)
+        return self._gripper_link[arm], position, quat_multiply(to_com, gripper_rot)
+
     def _point_in_wrist(self, arm: str, offset) -> np.ndarray:
         position, rotation = self._gripper_in_wrist[arm]
         if offset is None:

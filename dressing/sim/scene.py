@@ -115,7 +115,7 @@ class Scene:
                 callback(self.config.time_step)
             pb.stepSimulation(physicsClientId=self.client)
             self.steps += 1
-        self.time = self.steps * self.config.time_step
+            self.time = self.steps * self.config.time_step
 
     def render(self, camera: str = "front", width: int = 640, height: int = 480) -> np.ndarray:
         """RGB snapshot of the world from a named camera, headless (TinyRenderer).

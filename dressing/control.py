@@ -1,0 +1,551 @@
+"""Prioritised velocity controller: yield to the user's force, then follow the waypoints.
+
+Sections III-A and III-C of Zhang, Cully and Demiris (IROS 2017). One tick maps
+the estimated force on the gripper and the arm's state to joint velocities,
+
+    q̇ = Jc⁺ ṫ + (I − Jc⁺ Jc) q̇0                                   (eq 1)
+
+with two strictly ordered tasks:
+
+* high priority, the generalised damper (eq 3): the task point moves along the
+  force direction n̂ = h/‖h‖ at the speed ṫ = D‖h‖. The task Jacobian is the
+  projection of the translational Jacobian on that direction, Jc = n̂ᵀ Jv
+  (1 × n), so the task has rank 1, or rank 0 when the (deadbanded) force is
+  zero;
+* low priority, the waypoint task (eq 4): a damped-least-squares step q̇0 that
+  moves the task point towards the waypoint with the gripper orientation held
+  fixed, projected into the null space of Jc so that it never changes the
+  speed along n̂.
+
+Near singularities both inverses are damped by the Nakamura/Chiaverini rule
+(:func:`damping_factor`); away from them they are the exact pseudoinverses.
+Joint-velocity limits are enforced by scaling, low priority first, so the
+priority survives saturation (:func:`limit_velocities`).
+
+Conventions: every vector is in the robot's base frame, SI units (m, s, rad,
+N). Jacobians are geometric, shape (6, n), translational rows first (m/rad)
+then rotational rows (rad/rad), evaluated at the task point. Quaternions are
+``[x, y, z, w]`` like pybullet. This module is pure numpy.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+BAXTER_VELOCITY_LIMITS = (1.5, 1.5, 1.5, 1.5, 4.0, 4.0, 4.0)
+"""Baxter's joint-velocity limits (s0, s1, e0, e1, w0, w1, w2), rad/s (URDF, Rethink docs)."""
+
+RANK_TOLERANCE = 1e-12
+"""‖Jc‖ (m/rad) at or below which the force task is taken as rank 0."""
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Tunable parameters of :class:`HierarchicalController`.
+
+    The paper gives no numeric values for any of these; every default is ours.
+
+    Attributes
+    ----------
+    damping : float
+        D of the generalised damper (eq 3), (m/s)/N: a 10 N push makes the
+        gripper yield at 0.1 m/s with the default 0.01.
+    td : float
+        Time interval of eq 4, s: the waypoint task asks for the pose error
+        divided by ``td``. Default 0.5 s.
+    waypoint_speed : float or None
+        Cap on the translational speed of the waypoint task, m/s (default
+        0.05). The translational velocity is
+        ``e/td / sqrt(1 + (‖e‖/(waypoint_speed·td))²)`` for the position error
+        e: eq 4 close to the target (a smooth slow-down within about
+        ``waypoint_speed·td`` of it), ``waypoint_speed`` far away. ``None``
+        gives eq 4 unchanged, ``e/td``.
+    dls_epsilon : float
+        ε of the damping rule, in the units of the singular values (m/rad for
+        Jc; mixed for J): damping is switched on when the smallest singular
+        value drops below it. Default 0.05.
+    dls_lambda_max : float
+        λ_max of the damping rule, > 0; bounds the inverse's gain by
+        1/(2 λ_max). Default 0.05.
+    velocity_limits : tuple of float
+        Joint-velocity limits, rad/s, one per joint; sets the number of joints
+        n. Default Baxter's :data:`BAXTER_VELOCITY_LIMITS`.
+    high_priority : bool
+        ``True`` (default) runs eq 1. ``False`` is the paper's "without the
+        high-priority task" variant (Section V-C): position control only, the
+        force is ignored (not even checked).
+    """
+
+    damping: float = 0.01
+    td: float = 0.5
+    waypoint_speed: float | None = 0.05
+    dls_epsilon: float = 0.05
+    dls_lambda_max: float = 0.05
+    velocity_limits: tuple[float, ...] = BAXTER_VELOCITY_LIMITS
+    high_priority: bool = True
+
+    def __post_init__(self):
+        if not self.damping >= 0:
+            raise ValueError(f"damping must be >= 0, got {self.damping}")
+        if not self.td > 0:
+            raise ValueError(f"td must be > 0, got {self.td}")
+        if self.waypoint_speed is not None and not self.waypoint_speed > 0:
+            raise ValueError(f"waypoint_speed must be > 0 or None, got {self.waypoint_speed}")
+        if not (self.dls_epsilon > 0 and self.dls_lambda_max > 0):
+            raise ValueError("dls_epsilon and dls_lambda_max must be > 0")
+        limits = np.asarray(self.velocity_limits, dtype=float)
+        if limits.ndim != 1 or limits.size == 0 or not np.all((limits > 0) & np.isfinite(limits)):
+            raise ValueError(f"velocity_limits must be finite and > 0, got {self.velocity_limits}")
+
+
+@dataclass(frozen=True, slots=True)
+class StepInfo:
+    """What one controller tick did.
+
+    Attributes
+    ----------
+    status : str
+        ``"ok"``; ``"lp_scaled"`` (the low-priority part was scaled down to
+        respect the velocity limits, the force task is exact);
+        ``"hp_saturated"`` (the force task alone exceeded the limits and no
+        share of the low-priority part brought it back within them, so it was
+        scaled too: the gripper still yields along n̂, only slower than D‖h‖);
+        ``"nan_force"``, ``"nan_jacobian"``, ``"nan_position"``,
+        ``"nan_orientation"``, ``"nan_target"``, ``"nan_target_orientation"``
+        (that input held NaN or inf, or for a quaternion had zero norm: the
+        command is zero); ``"nonfinite_result"`` (finite inputs overflowed,
+        e.g. an absurd force: the command is zero).
+    jc_rank : int
+        Rank of Jc: 1, or 0 when the force is zero, ‖Jc‖ ≤
+        :data:`RANK_TOLERANCE`, or the high-priority task is switched off.
+    hp_scale : float
+        Factor in [0, 1] applied to the high-priority part Jc⁺ ṫ.
+    lp_scale : float
+        Factor in [0, 1] applied to the projected low-priority part.
+    force_speed : float
+        ṫ = D‖h‖ asked by the damper, m/s (before any scaling or damping).
+    hp_damping : float
+        λ² used in the damped inverse of Jc, (m/rad)²; 0 away from
+        singularities of the force direction.
+    lp_damping : float
+        λ² used in the damped least squares of the waypoint task.
+    sigma_min : float
+        Smallest singular value of the 6 × n Jacobian.
+    """
+
+    status: str
+    jc_rank: int = 0
+    hp_scale: float = 0.0
+    lp_scale: float = 0.0
+    force_speed: float = 0.0
+    hp_damping: float = 0.0
+    lp_damping: float = 0.0
+    sigma_min: float = 0.0
+
+
+def quaternion_error(orientation, target_orientation) -> np.ndarray:
+    """Rotation vector that takes ``orientation`` onto ``target_orientation``.
+
+    Returns log(R_t Rᵀ) as angle × axis in the base frame, the shortest way
+    round (angle in [0, π]): an angular velocity ω = e/td held for td seconds
+    turns R into R_t. Inputs need not be normalised but must not be zero.
+
+    Parameters
+    ----------
+    orientation : array_like, shape (4,)
+        Current orientation R, quaternion ``[x, y, z, w]``.
+    target_orientation : array_like, shape (4,)
+        Desired orientation R_t, quaternion ``[x, y, z, w]``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+        Orientation error, rad, base frame.
+    """
+    return np.array(_quaternion_error(orientation, target_orientation))
+
+
+def _quaternion_error(orientation, target_orientation) -> tuple[float, float, float]:
+    qx, qy, qz, qw = np.asarray(orientation, dtype=float).tolist()
+    tx, ty, tz, tw = np.asarray(target_orientation, dtype=float).tolist()
+    # q_t ⊗ q⁻¹ (q⁻¹ ∝ conjugate; the scale drops out below).
+    w = tw * qw + tx * qx + ty * qy + tz * qz
+    x = qw * tx - tw * qx - (ty * qz - tz * qy)
+    y = qw * ty - tw * qy - (tz * qx - tx * qz)
+    z = qw * tz - tw * qz - (tx * qy - ty * qx)
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    s = math.sqrt(x * x + y * y + z * z)
+    k = 2.0 * math.atan2(s, w) / s if s > 1e-12 * w else 2.0 / w
+    return k * x, k * y, k * z
+
+
+def waypoint_twist(position, orientation, target_position, target_orientation, td: float,
+                   waypoint_speed: float | None = None) -> np.ndarray:
+    """Task-space velocity of the waypoint task: the bracket of eq 4 over td.
+
+    Parameters
+    ----------
+    position : array_like, shape (3,)
+        Current task-point position P (the paper's Pi, or Pg after a re-target), m.
+    orientation : array_like, shape (4,)
+        Current orientation, quaternion ``[x, y, z, w]``.
+    target_position : array_like, shape (3,)
+        Waypoint Pt, m.
+    target_orientation : array_like, shape (4,)
+        The fixed orientation R, quaternion ``[x, y, z, w]``.
+    td : float
+        Time interval, s.
+    waypoint_speed : float or None
+        Translational speed cap, m/s (see :class:`ControllerConfig`); ``None``
+        for plain eq 4.
+
+    Returns
+    -------
+    numpy.ndarray, shape (6,)
+        ``[v, ω]``: linear velocity (m/s) then angular velocity (rad/s), base frame.
+    """
+    px, py, pz = np.asarray(position, dtype=float).tolist()
+    gx, gy, gz = np.asarray(target_position, dtype=float).tolist()
+    ex, ey, ez = gx - px, gy - py, gz - pz
+    gain = 1.0 / td
+    if waypoint_speed is not None:
+        ratio = math.sqrt(ex * ex + ey * ey + ez * ez) / (waypoint_speed * td)
+        gain /= math.sqrt(1.0 + ratio * ratio)
+    rx, ry, rz = _quaternion_error(orientation, target_orientation)
+    return np.array([gain * ex, gain * ey, gain * ez, rx / td, ry / td, rz / td])
+
+
+def damping_factor(sigma_min: float, epsilon: float, lambda_max: float) -> float:
+    """λ² of the damped least squares, growing near singularities.
+
+    Nakamura and Hanafusa (1986), Chiaverini (1997):
+    λ² = 0 if σ_min ≥ ε, else λ_max² (1 − (σ_min/ε)²).
+
+    Parameters
+    ----------
+    sigma_min : float
+        Smallest singular value of the Jacobian.
+    epsilon : float
+        Size of the singular region, > 0.
+    lambda_max : float
+        Damping at the singularity, > 0.
+
+    Returns
+    -------
+    float
+        λ², in [0, λ_max²].
+    """
+    if sigma_min >= epsilon:
+        return 0.0
+    ratio = sigma_min / epsilon
+    return lambda_max * lambda_max * (1.0 - ratio * ratio)
+
+
+def damped_least_squares(J: np.ndarray, twist: np.ndarray, epsilon: float,
+                         lambda_max: float) -> tuple[np.ndarray, float, float]:
+    """Low-priority joint velocities q̇0 = Jᵀ (J Jᵀ + λ² I)⁻¹ ẋ (eq 4, J⁺ damped).
+
+    The paper writes J⁺ and calls the controller damped least squares; λ² is
+    set by :func:`damping_factor` from the smallest singular value of J, so
+    the step is the exact pseudoinverse away from singularities and stays
+    bounded (gain ≤ 1/(2 λ_max)) near them.
+
+    Parameters
+    ----------
+    J : numpy.ndarray, shape (6, n)
+        Geometric Jacobian at the task point, translational rows first.
+    twist : numpy.ndarray, shape (6,)
+        Desired ``[v, ω]``, m/s and rad/s, base frame (:func:`waypoint_twist`).
+    epsilon, lambda_max : float
+        Parameters of :func:`damping_factor`, both > 0.
+
+    Returns
+    -------
+    qdot0 : numpy.ndarray, shape (n,)
+        Joint velocities, rad/s.
+    lambda2 : float
+        The damping λ² used.
+    sigma_min : float
+        Smallest singular value of J, from the eigenvalues of J Jᵀ (one 6 × 6
+        symmetric eigendecomposition also gives the inverse), so resolved only
+        down to about 1e-8 σ_max: enough to set λ².
+    """
+    w, V = np.linalg.eigh(J @ J.T)
+    sigma_min = math.sqrt(max(float(w[0]), 0.0))
+    lambda2 = damping_factor(sigma_min, epsilon, lambda_max)
+    qdot0 = J.T @ (V @ ((V.T @ twist) / (w + lambda2)))
+    return qdot0, lambda2, sigma_min
+
+
+def force_task_jacobian(h: np.ndarray, Jv: np.ndarray) -> np.ndarray:
+    """Jc = n̂ᵀ Jv, the Jacobian of the speed along the force (Section III-A).
+
+    Parameters
+    ----------
+    h : numpy.ndarray, shape (3,)
+        Estimated force on the gripper after the deadband (eq 2), N, base frame.
+    Jv : numpy.ndarray, shape (3, n)
+        Translational rows of the Jacobian, m/rad.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Jc as a flat row, m/rad; all zeros when h = 0 (rank 0).
+    """
+    norm = math.hypot(*h.tolist())
+    if norm == 0.0:
+        return np.zeros(Jv.shape[1])
+    return (h / norm) @ Jv
+
+
+def damper_speed(h: np.ndarray, damping: float) -> float:
+    """ṫ = D‖h‖, the generalised damper of eq 3 along n̂.
+
+    Parameters
+    ----------
+    h : numpy.ndarray, shape (3,)
+        Deadbanded force on the gripper, N.
+    damping : float
+        D, (m/s)/N.
+
+    Returns
+    -------
+    float
+        Desired speed of the task point along n̂ = h/‖h‖, m/s.
+    """
+    return damping * math.hypot(*h.tolist())
+
+
+def null_space_projector(Jc: np.ndarray) -> np.ndarray:
+    """Orthogonal projector I − Jc⁺ Jc onto the null space of Jc (eq 1).
+
+    Parameters
+    ----------
+    Jc : numpy.ndarray, shape (n,)
+        Force-task Jacobian from :func:`force_task_jacobian`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, n)
+        I − Jcᵀ Jc / (Jc Jcᵀ); the identity when ‖Jc‖ ≤ :data:`RANK_TOLERANCE`
+        (rank 0).
+    """
+    jc2 = float(Jc @ Jc)
+    projector = np.eye(Jc.shape[0])
+    if jc2 > RANK_TOLERANCE * RANK_TOLERANCE:
+        projector -= np.outer(Jc, Jc) / jc2
+    return projector
+
+
+def limit_velocities(qdot_hp: np.ndarray, qdot_lp: np.ndarray,
+                     limits: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """Combine the two parts of eq 1 within the joint-velocity limits, keeping the priority.
+
+    Returns q̇ = s_hp q̇_hp + s_lp q̇_lp with factors in [0, 1] chosen low
+    priority first:
+
+    1. s_hp = 1 and s_lp the largest factor with |q̇_hp + s_lp q̇_lp| ≤ limits,
+       if there is one (always the case when q̇_hp alone is within the limits);
+    2. otherwise the high-priority part alone is too fast: s_hp is the largest
+       factor with |s_hp q̇_hp| ≤ limits, then s_lp the largest with
+       |s_hp q̇_hp + s_lp q̇_lp| ≤ limits.
+
+    Scaling the low-priority part leaves the force task exact, because q̇_lp
+    lies in the null space of Jc; scaling the high-priority part (case 2)
+    keeps the direction of yielding but slows it.
+
+    Parameters
+    ----------
+    qdot_hp : numpy.ndarray, shape (n,)
+        High-priority part Jc⁺ ṫ, rad/s.
+    qdot_lp : numpy.ndarray, shape (n,)
+        Low-priority part (I − Jc⁺ Jc) q̇0, rad/s.
+    limits : numpy.ndarray, shape (n,)
+        Joint-velocity limits, rad/s, > 0.
+
+    Returns
+    -------
+    qdot : numpy.ndarray, shape (n,)
+        Joint velocities, |qdot| ≤ limits (NaN only if an input part was
+        not finite).
+    hp_scale, lp_scale : float
+        s_hp and s_lp.
+    """
+    qdot = qdot_hp + qdot_lp
+    if (np.abs(qdot) <= limits).all():
+        return qdot, 1.0, 1.0
+    hp_scale = 1.0
+    lowest, highest = _scale_interval(qdot_hp, qdot_lp, limits)
+    if lowest > highest:
+        hp_scale = 1.0 / float((np.abs(qdot_hp) / limits).max())
+        qdot_hp = np.minimum(np.maximum(hp_scale * qdot_hp, -limits), limits)
+        lowest, highest = _scale_interval(qdot_hp, qdot_lp, limits)
+    lp_scale = max(0.0, highest)
+    # The clamp only removes rounding (a few ulp) from the boundary factors.
+    qdot = np.minimum(np.maximum(qdot_hp + lp_scale * qdot_lp, -limits), limits)
+    return qdot, hp_scale, lp_scale
+
+
+def _scale_interval(base: np.ndarray, part: np.ndarray, limits: np.ndarray) -> tuple[float, float]:
+    """Bounds of the s in [0, 1] with |base + s part| ≤ limits; none if lowest > highest."""
+    moving = part != 0.0
+    if (np.abs(base[~moving]) > limits[~moving]).any():
+        return 1.0, 0.0
+    b = part[moving]
+    with np.errstate(over="ignore"):  # a tiny b gives an infinite, harmless bound
+        upper = (limits[moving] - base[moving]) / b
+        lower = (-limits[moving] - base[moving]) / b
+    lowest = max(0.0, float(np.minimum(upper, lower).max(initial=0.0)))
+    highest = min(1.0, float(np.maximum(upper, lower).min(initial=1.0)))
+    return lowest, highest
+
+
+class HierarchicalController:
+    """The two-task velocity controller of eq 1, one :meth:`step` per control tick.
+
+    Parameters
+    ----------
+    config : ControllerConfig, optional
+        Gains, damping rule, limits and the high-priority switch.
+
+    Attributes
+    ----------
+    config : ControllerConfig
+    velocity_limits : numpy.ndarray, shape (n,)
+        ``config.velocity_limits`` as an array, rad/s.
+    last_info : StepInfo or None
+        Diagnostics of the latest :meth:`step`; ``None`` before the first.
+    """
+
+    def __init__(self, config: ControllerConfig | None = None):
+        self.config = ControllerConfig() if config is None else config
+        self.velocity_limits = np.asarray(self.config.velocity_limits, dtype=float)
+        self.last_info: StepInfo | None = None
+
+    def step(self, h, J, position, orientation, target_position, target_orientation) -> np.ndarray:
+        """Joint velocities for one tick (eq 1 with eqs 3 and 4), within the limits.
+
+        With the high-priority task on, q̇ = s_hp Jc# ṫ + s_lp (I − Jc⁺ Jc) q̇0
+        where Jc = n̂ᵀ Jv, ṫ = D‖h‖ (eq 3), q̇0 the damped-least-squares
+        waypoint step (eq 4) and s_hp, s_lp the limit factors of
+        :func:`limit_velocities` (s_hp < 1 only when the force task alone is
+        beyond the limits; ``last_info.status`` then reads
+        ``"hp_saturated"``). Jc# = Jcᵀ/(Jc Jcᵀ + λc²) is Jc⁺ damped by
+        :func:`damping_factor` on ‖Jc‖, so it equals Jc⁺ unless the arm can
+        barely move along n̂ (‖Jc‖ < ``dls_epsilon``); the null-space
+        projector is always the exact one, so the waypoint task never changes
+        the speed along n̂. With zero force (rank 0) q̇ = q̇0.
+
+        Any NaN or inf among the inputs (or a zero quaternion) gives q̇ = 0
+        and a status naming the input; an unusable force is ignored when the
+        high-priority task is switched off.
+
+        Parameters
+        ----------
+        h : array_like, shape (3,)
+            Estimated force the user applies on the gripper, after the
+            deadband (eq 2), N, base frame.
+        J : array_like, shape (6, n)
+            Geometric Jacobian at the task point, translational rows (m/rad)
+            first, then rotational rows (rad/rad), base frame.
+        position : array_like, shape (3,)
+            Task-point position, m, base frame.
+        orientation : array_like, shape (4,)
+            Task-point orientation, quaternion ``[x, y, z, w]``.
+        target_position : array_like, shape (3,)
+            Current waypoint Pt, m, base frame.
+        target_orientation : array_like, shape (4,)
+            The orientation R held fixed during dressing, ``[x, y, z, w]``.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            Joint velocities, rad/s, |q̇| ≤ ``velocity_limits``. Diagnostics in
+            :attr:`last_info`.
+        """
+        cfg = self.config
+        limits = self.velocity_limits
+        n = limits.shape[0]
+        h = np.asarray(h, dtype=float)
+        J = np.asarray(J, dtype=float)
+        position = np.asarray(position, dtype=float)
+        orientation = np.asarray(orientation, dtype=float)
+        target_position = np.asarray(target_position, dtype=float)
+        target_orientation = np.asarray(target_orientation, dtype=float)
+        _check_shape("h", h, (3,))
+        _check_shape("J", J, (6, n))
+        _check_shape("position", position, (3,))
+        _check_shape("orientation", orientation, (4,))
+        _check_shape("target_position", target_position, (3,))
+        _check_shape("target_orientation", target_orientation, (4,))
+
+        problem = _first_invalid(h if cfg.high_priority else None, J, position, orientation,
+                                 target_position, target_orientation)
+        if problem is not None:
+            self.last_info = StepInfo(status=problem)
+            return np.zeros(n)
+
+        twist = waypoint_twist(position, orientation, target_position, target_orientation,
+                               cfg.td, cfg.waypoint_speed)
+        try:
+            qdot_lp, lp_damping, sigma_min = damped_least_squares(
+                J, twist, cfg.dls_epsilon, cfg.dls_lambda_max)
+        except np.linalg.LinAlgError:  # J Jᵀ overflowed: entries beyond ~1e154
+            self.last_info = StepInfo(status="nonfinite_result")
+            return np.zeros(n)
+
+        rank, force_speed, hp_damping = 0, 0.0, 0.0
+        qdot_hp = np.zeros(n)
+        if cfg.high_priority:
+            force_speed = damper_speed(h, cfg.damping)
+            Jc = force_task_jacobian(h, J[:3])
+            jc2 = float(Jc @ Jc)
+            if jc2 > RANK_TOLERANCE * RANK_TOLERANCE:
+                rank = 1
+                hp_damping = damping_factor(math.sqrt(jc2), cfg.dls_epsilon, cfg.dls_lambda_max)
+                qdot_hp = Jc * (force_speed / (jc2 + hp_damping))
+                # (I − Jc⁺ Jc) q̇0 without forming the n × n projector.
+                qdot_lp = qdot_lp - Jc * (float(Jc @ qdot_lp) / jc2)
+
+        qdot, hp_scale, lp_scale = limit_velocities(qdot_hp, qdot_lp, limits)
+        if not (math.isfinite(force_speed) and math.isfinite(float(qdot @ qdot))):
+            self.last_info = StepInfo(status="nonfinite_result", jc_rank=rank,
+                                      force_speed=force_speed)
+            return np.zeros(n)
+        status = "hp_saturated" if hp_scale < 1.0 else "lp_scaled" if lp_scale < 1.0 else "ok"
+        self.last_info = StepInfo(status=status, jc_rank=rank, hp_scale=hp_scale,
+                                  lp_scale=lp_scale, force_speed=force_speed,
+                                  hp_damping=hp_damping, lp_damping=lp_damping,
+                                  sigma_min=sigma_min)
+        return qdot
+
+
+def _check_shape(name: str, value: np.ndarray, shape: tuple[int, ...]) -> None:
+    if value.shape != shape:
+        raise ValueError(f"{name} must have shape {shape}, got {value.shape}")
+
+
+def _first_invalid(h, J, position, orientation, target_position, target_orientation) -> str | None:
+    """Status naming the first unusable input, or None; ``h=None`` skips the force."""
+    if h is not None and not all(map(math.isfinite, h.tolist())):
+        return "nan_force"
+    if not np.isfinite(J).all():
+        return "nan_jacobian"
+    if not all(map(math.isfinite, position.tolist())):
+        return "nan_position"
+    if not _usable_quaternion(orientation):
+        return "nan_orientation"
+    if not all(map(math.isfinite, target_position.tolist())):
+        return "nan_target"
+    if not _usable_quaternion(target_orientation):
+        return "nan_target_orientation"
+    return None
+
+
+def _usable_quaternion(quaternion: np.ndarray) -> bool:
+    values = quaternion.tolist()
+    return all(map(math.isfinite, values)) and sum(v * v for v in values) > 1e-12

@@ -1,0 +1,130 @@
+"""Validation of the eq 2 force estimate on the simulated Baxter (Section III-B).
+
+Measurements shared by ``benchmarks/force_accuracy.py``, the tests and
+notebook 02. Known forces are applied at the right gripper through the physics
+(:class:`dressing.sim.push.GripperPush`); the estimator runs at 100 Hz, two
+200 Hz physics steps per control tick.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from dressing.control import ControllerConfig, HierarchicalController
+from dressing.force import ForceEstimator, ForceEstimatorConfig, model_torques
+from dressing.sim.baxter import Baxter, BaxterConfig, SEA_TORQUE_NOISE_STD
+from dressing.sim.push import GripperPush, step_force
+from dressing.sim.scene import Scene
+
+SUBSTEPS = 2
+RATE_HZ = 100.0
+
+
+def random_configurations(robot: Baxter, n: int, rng: np.random.Generator) -> np.ndarray:
+    """``n`` random right-arm configurations within 10 % of the limits, σ_min(Jv) ≥ 0.1 m."""
+    lower, upper = robot.joint_limits("right")
+    margin = 0.1 * (upper - lower)
+    found = []
+    while len(found) < n:
+        q = rng.uniform(lower + margin, upper - margin)
+        robot.reset_arm("right", q)
+        if np.linalg.svd(robot.jacobian("right")[:3], compute_uv=False)[-1] >= 0.1:
+            found.append(q)
+    return np.array(found)
+
+
+def static_errors(configs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Error (N) of the raw estimate of a random 0-30 N force at each configuration (7,), no torque noise."""
+    errors = []
+    with Scene() as scene:
+        robot = Baxter(scene)
+        current = {"force": np.zeros(3)}
+        GripperPush(robot, lambda t: current["force"])
+        for q in configs:
+            robot.reset_arm("right", q)
+            direction = rng.normal(size=3)
+            current["force"] = rng.uniform(0.0, 30.0) * direction / np.linalg.norm(direction)
+            scene.step(40)
+            estimator = ForceEstimator(ForceEstimatorConfig(rate_hz=RATE_HZ))
+            raw = estimator.update_from_robot(robot, "right").raw
+            errors.append(np.linalg.norm(raw - current["force"]))
+    return np.array(errors)
+
+
+def noisy_filter_figures(configs: np.ndarray, seed: int) -> tuple[float, float]:
+    """Smoothed-estimate RMSE (N) of a constant 10 N force and 90 % rise time (ms) after its step.
+
+    With the default simulated torque noise; medians over ``configs`` (n, 7).
+    """
+    rmses, rises = [], []
+    with Scene() as scene:
+        robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD, seed=seed))
+        current = {"push": step_force(0.0, [1, 0, 0], 0.0)}
+        GripperPush(robot, lambda t: current["push"](t))
+        for k, q in enumerate(configs):
+            robot.reset_arm("right", q)
+            direction = np.random.default_rng(seed + k).normal(size=3)
+            t0 = scene.time + 0.5
+            current["push"] = step_force(10.0, direction, t0)
+            truth = 10.0 * direction / np.linalg.norm(direction)
+            estimator = ForceEstimator(ForceEstimatorConfig(rate_hz=RATE_HZ))
+            times, smoothed = [], []
+            for _ in range(int(2.5 * RATE_HZ)):
+                scene.step(SUBSTEPS)
+                times.append(scene.time)
+                smoothed.append(estimator.update_from_robot(robot, "right").smoothed)
+            times, smoothed = np.array(times), np.array(smoothed)
+            after = times >= t0
+            along = smoothed[after] @ truth / 10.0
+            rises.append(1e3 * (times[after][np.argmax(along >= 9.0)] - t0))
+            steady = times >= t0 + 0.5
+            rmses.append(np.sqrt(np.mean(np.sum((smoothed[steady] - truth) ** 2, axis=1))))
+    return float(np.median(rmses)), float(np.median(rises))
+
+
+def tick_us(robot: Baxter, repeats: int = 20000) -> float:
+    """Median time of one :meth:`ForceEstimator.update` on the robot's current state, µs."""
+    estimator = ForceEstimator(ForceEstimatorConfig(rate_hz=RATE_HZ))
+    tau, g, J = robot.joint_torques("right"), robot.gravity_torques("right"), robot.jacobian("right")
+    times = np.empty(repeats)
+    for i in range(repeats):
+        start = time.perf_counter()
+        estimator.update(tau, g, J)
+        times[i] = time.perf_counter() - start
+    return float(np.median(times) * 1e6)
+
+
+def moving_false_positives(model: str, speed: float = 0.08, length: float = 0.5) -> tuple[float, float]:
+    """The gripper moves ``length`` m sideways at ``speed`` m/s with no contact.
+
+    Returns the fraction of control ticks whose deadbanded estimate is
+    non-zero, and the peak raw estimate, N; ``model`` is the estimator's
+    τ_model (``"gravity"`` or ``"inverse_dynamics"``).
+    """
+    with Scene() as scene:
+        robot = Baxter(scene)
+        controller = HierarchicalController(ControllerConfig(waypoint_speed=speed))
+        estimator = ForceEstimator(ForceEstimatorConfig(rate_hz=RATE_HZ, model=model))
+        scene.step(20)
+        start, orientation = robot.gripper_pose("right")
+        target = start + np.array([0.0, length, 0.0])
+        nonzero, peak, ticks = 0, 0.0, int((length / speed + 2.0) * RATE_HZ)
+        for _ in range(ticks):
+            qdot_set, qddot_set = robot.commanded_motion("right")
+            reading = estimator.update(robot.joint_torques("right"),
+                                       model_torques(robot, "right", model, qdot_set, qddot_set),
+                                       robot.jacobian("right"))
+            nonzero += bool(reading.deadbanded.any())
+            peak = max(peak, float(np.linalg.norm(reading.raw)))
+            position, quat = robot.gripper_pose("right")
+            qdot = controller.step(np.zeros(3), robot.jacobian("right"), position, quat, target, orientation)
+            robot.command_velocities("right", qdot)
+            scene.step(SUBSTEPS)
+        reached = np.linalg.norm(robot.gripper_pose("right")[0] - target)
+        if reached > 0.02:
+            raise RuntimeError(f"the moving check did not reach its target ({reached:.3f} m off)")
+        return nonzero / ticks, peak
+
+

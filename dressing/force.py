@@ -1,0 +1,609 @@
+"""External force at the gripper from the joint torques (Section III-B, eq 2).
+
+Pipeline, one call of :meth:`ForceEstimator.update` per control tick::
+
+    raw        = (Jvᵀ)⁺ (τ_model − τ) − offset         eq 2, no deadband; tared
+    smoothed   = Kalman(raw)                            ours: fixed-gain filter
+    deadbanded = f_dz(smoothed)                         eq 2's deadband, 4 N
+
+Sign convention
+---------------
+The returned force is the force the user (or any external body) applies ON the
+gripper's task point, in the robot's base frame, N. The arm's motors hold it:
+with an external force ``F`` at the task point the measured motor torques are
+``τ = τ_model − Jvᵀ F`` (``τ_model`` = g(q), or the full inverse dynamics of the
+motion), hence ``F = (Jvᵀ)⁺ (τ_model − τ)``. The paper writes eq 2 as
+``(Jᵀ)⁺ f_dz(τ − g(q))``; with this (pybullet's) torque convention that is the
+reaction, the force the gripper exerts on the user. The paper does not state
+the sign convention of Baxter's torque readings; the damper (eq 3) needs the
+force on the gripper, so that is what this module returns.
+
+Readings of the paper
+---------------------
+* The paper applies ``f_dz`` to ``τ − g(q)`` in joint space with a 4 N
+  threshold, a force. We apply it to the force magnitude after the
+  pseudoinverse, as the project's working notes settle (PAPER_NOTES.md, eq 2).
+  The paper does not say whether ``f_dz`` zeroes small forces and passes large
+  ones unchanged (``mode="hard"``: a 4 N jump at the threshold) or shrinks the
+  magnitude by the threshold (``mode="shift"``, our default: continuous).
+* The paper does not smooth the estimate; the Kalman filter is ours (see
+  :class:`ForceEstimator`).
+* ``τ_model`` is ``g(q)`` in the paper. Because eq 2 also reads the arm's own
+  inertia while it moves, :func:`model_torques` can use the model's inverse
+  dynamics of the commanded motion instead (``model="inverse_dynamics"``).
+
+This module is pure numpy (filterpy only to build the reference filter); it
+never imports pybullet and sees the robot only through
+:class:`dressing.interface.RobotArm`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import StrEnum
+from typing import NamedTuple
+
+import numpy as np
+from filterpy.kalman import KalmanFilter
+
+from dressing.interface import RobotArm
+
+DEADBAND_MODES = ("shift", "hard")
+TORQUE_MODELS = ("gravity", "inverse_dynamics")
+
+_WELL_CONDITIONED = 1e-6
+"""det(Jv Jvᵀ) / (product of its diagonal) above which the normal equations
+are solved in closed form (Hadamard: the ratio is ≤ 1, and small when Jv Jvᵀ is
+ill-conditioned). Measured: relative error ≤ 4e-10 against lstsq when above;
+none of 20,000 uniformly random configurations of Baxter's right arm fell below
+(the smallest σ_min(Jv) among them was 2 mm)."""
+
+
+def estimate_wrench(
+    tau: np.ndarray,
+    tau_model: np.ndarray,
+    J: np.ndarray,
+    translational_only: bool = True,
+) -> np.ndarray:
+    """External force (or wrench) at the task point from joint torques, eq 2.
+
+    ``h = (Jᵀ)⁺ (τ_model − τ)`` without the deadband (see :func:`deadband`).
+    Force only: the normal equations ``(Jv Jvᵀ) h = Jv (τ_model − τ)`` solved
+    in closed form (3×3) when Jv Jvᵀ is well conditioned; otherwise, and for
+    the full wrench, the pseudoinverse by ``numpy.linalg.lstsq`` (SVD), which
+    gives the minimum-norm solution at a singular J. Near a singularity the
+    force along the lost direction is barely observable: torque noise σ_τ
+    becomes force noise σ_τ / σ_min(J).
+
+    Parameters
+    ----------
+    tau : array_like, shape (7,)
+        Measured joint torques τ, N·m.
+    tau_model : array_like, shape (7,)
+        Model torques for the present state without external load, N·m:
+        g(q) (paper) or the inverse dynamics of the motion
+        (:func:`model_torques`).
+    J : array_like, shape (6, 7) or (3, 7)
+        Geometric Jacobian of the task point, base frame; rows 0-2
+        translational (m/rad), rows 3-5 rotational (rad/rad).
+    translational_only : bool
+        True (default): use Jv = J[:3] and return the force (3,), assuming
+        no external moment at the task point; this is all the controller
+        (eqs 1, 3) needs. False: use all six rows and return the wrench (6,).
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,) or (6,)
+        Force ``[fx, fy, fz]`` N (and torque ``[mx, my, mz]`` N·m) that the
+        user applies on the task point, base frame. All NaN if any entry of
+        ``tau``, ``tau_model`` or ``J`` (all its rows) is NaN or infinite.
+    """
+    J = np.asarray(J, dtype=float)
+    d = np.subtract(tau_model, tau, dtype=float)
+    rows = J[:3] if translational_only else J
+    if not math.isfinite(d @ d + np.vdot(J, J)):
+        return np.full(rows.shape[0], np.nan)
+    if translational_only:
+        h = _solve_normal_equations(rows @ rows.T, rows @ d)
+        if h is not None:
+            return h
+    return np.linalg.lstsq(rows.T, d, rcond=None)[0]
+
+
+def _solve_normal_equations(jjt: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """jjt⁻¹ rhs for a symmetric 3×3 jjt by its adjugate; None if ill-conditioned.
+
+    A quarter of the cost of ``np.linalg.solve`` on 3×3. The error of the
+    adjugate grows with the cancellation in det, hence the conditioning test.
+    """
+    (a00, a01, a02), (_, a11, a12), (_, _, a22) = jjt.tolist()
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if not det > _WELL_CONDITIONED * a00 * a11 * a22:
+        return None
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    x, y, z = rhs.tolist()
+    return np.array(
+        (
+            (c00 * x + c01 * y + c02 * z) / det,
+            (c01 * x + c11 * y + c12 * z) / det,
+            (c02 * x + c12 * y + c22 * z) / det,
+        )
+    )
+
+
+def deadband(h: np.ndarray, threshold: float = 4.0, mode: str = "shift") -> np.ndarray:
+    """Deadband f_dz on the magnitude of a force, eq 2.
+
+    ``"shift"`` (default): ``h · max(0, ‖h‖ − thr) / ‖h‖`` — zero up to the
+    threshold, then growing continuously from zero, direction kept.
+    ``"hard"``: ``h`` where ``‖h‖ > thr``, else zero — passes large forces
+    unchanged but jumps by ``thr`` at the threshold. The paper (threshold 4 N)
+    does not say which form it uses, and applies f_dz to τ − g(q) before the
+    pseudoinverse; we apply it to the force magnitude (PAPER_NOTES.md, eq 2).
+
+    Parameters
+    ----------
+    h : array_like, shape (..., n)
+        Force vectors (last axis), N.
+    threshold : float
+        N; the paper's value is 4 N.
+    mode : {"shift", "hard"}
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., n)
+    """
+    if mode not in DEADBAND_MODES:
+        raise ValueError(f"mode must be one of {DEADBAND_MODES}, got {mode!r}")
+    h = np.asarray(h, dtype=float)
+    if h.ndim == 1:
+        norm = math.sqrt(h @ h)
+        if norm <= threshold:
+            return np.zeros(h.shape)
+        return h * (1.0 - threshold / norm) if mode == "shift" else h.copy()
+    norm = np.sqrt(np.sum(h * h, axis=-1, keepdims=True))
+    below = norm <= threshold  # False for NaN, which then propagates
+    if mode == "hard":
+        return h * np.where(below, 0.0, 1.0)
+    return h * np.where(below, 0.0, 1.0 - threshold / np.where(below, 1.0, norm))
+
+
+def model_torques(
+    robot: RobotArm,
+    arm: str,
+    model: str = "gravity",
+    qdot: np.ndarray | None = None,
+    qddot: np.ndarray | None = None,
+) -> np.ndarray:
+    """τ_model for eq 2: the torques the arm needs with no external load.
+
+    Parameters
+    ----------
+    robot : RobotArm
+    arm : {"right", "left"}
+    model : {"gravity", "inverse_dynamics"}
+        ``"gravity"``: g(q), as in the paper; the arm's own inertia then reads
+        as an external force while it accelerates. ``"inverse_dynamics"``:
+        M(q) q̈ + C(q, q̇) q̇ + g(q) of the motion the measured τ was produced
+        with, which removes that phantom force.
+    qdot : array_like, shape (7,), optional
+        Joint velocities of that motion, rad/s (e.g. the last velocity
+        command); default the measured q̇. Ignored for ``"gravity"``.
+    qddot : array_like, shape (7,), optional
+        Joint accelerations, rad/s² (e.g. the change of the velocity command
+        over the physics step in which the motors reached it); default zero.
+        Ignored for ``"gravity"``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (7,)
+        N·m.
+    """
+    if model == "gravity":
+        return robot.gravity_torques(arm)
+    if model == "inverse_dynamics":
+        if qdot is None:
+            qdot = robot.joint_velocities(arm)
+        if qddot is None:
+            qddot = np.zeros(7)
+        return robot.inverse_dynamics(arm, np.asarray(qdot, float), np.asarray(qddot, float))
+    raise ValueError(f"model must be one of {TORQUE_MODELS}, got {model!r}")
+
+
+def force_noise_covariance(
+    J: np.ndarray,
+    torque_noise_std: np.ndarray,
+    translational_only: bool = True,
+) -> np.ndarray:
+    """Covariance of the eq 2 estimate for independent Gaussian torque noise.
+
+    ``R = A diag(σ_τ²) Aᵀ`` with ``A = (Jᵀ)⁺``, the linear map of
+    :func:`estimate_wrench`.
+
+    Parameters
+    ----------
+    J : array_like, shape (6, 7) or (3, 7)
+        Jacobian as in :func:`estimate_wrench`.
+    torque_noise_std : array_like, shape (7,)
+        σ of each joint's torque noise, N·m.
+    translational_only : bool
+        As in :func:`estimate_wrench`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 3) or (6, 6)
+        N² (and N·m, N²·m² blocks), base frame.
+    """
+    J = np.asarray(J, dtype=float)
+    A = np.linalg.pinv((J[:3] if translational_only else J).T)
+    return (A * np.square(torque_noise_std)) @ A.T
+
+
+def steady_state_gain(process_var: float, measurement_var: float) -> float:
+    """Steady-state Kalman gain of a scalar random-walk (constant-force) model.
+
+    Model per axis: ``x_k = x_{k−1} + w``, ``w ~ N(0, q)``; ``z_k = x_k + v``,
+    ``v ~ N(0, r)``. The predicted variance solves the scalar Riccati equation
+    ``P = P r / (P + r) + q``, so ``P = (q + √(q² + 4 q r)) / 2`` and
+    ``K = P / (P + r)``. This is the limit of the gain of filterpy's
+    ``KalmanFilter`` built by :func:`reference_filter`.
+
+    Parameters
+    ----------
+    process_var : float
+        q, N² per tick.
+    measurement_var : float
+        r, N².
+
+    Returns
+    -------
+    float
+        K in (0, 1].
+    """
+    q, r = float(process_var), float(measurement_var)
+    if q < 0 or r < 0 or q + r == 0:
+        raise ValueError("variances must be >= 0 and not both zero")
+    p = 0.5 * (q + math.sqrt(q * q + 4.0 * q * r))
+    return p / (p + r)
+
+
+def reference_filter(process_var: float, measurement_var: float, x0: np.ndarray) -> KalmanFilter:
+    """filterpy Kalman filter of the model that :class:`ForceEstimator` runs.
+
+    Three independent constant-force axes: state = force (3,) N, base frame;
+    F = H = I₃, Q = q I₃, R = r I₃, initial state ``x0`` with a variance of
+    ``1e6 r`` (an uninformative start). Its gain converges to
+    :func:`steady_state_gain`; :class:`ForceEstimator` runs that fixed gain in
+    numpy because filterpy's predict/update costs tens of µs per tick.
+
+    Parameters
+    ----------
+    process_var : float
+        q, N² per tick.
+    measurement_var : float
+        r, N².
+    x0 : array_like, shape (3,)
+        Initial force, N.
+
+    Returns
+    -------
+    filterpy.kalman.KalmanFilter
+        ``dim_x = dim_z = 3``; call ``predict()`` then ``update(z)`` per tick.
+    """
+    kf = KalmanFilter(dim_x=3, dim_z=3)
+    kf.x = np.asarray(x0, dtype=float).reshape(3, 1).copy()
+    kf.F = np.eye(3)
+    kf.H = np.eye(3)
+    kf.Q = process_var * np.eye(3)
+    kf.R = measurement_var * np.eye(3)
+    kf.P = 1e6 * measurement_var * np.eye(3)
+    return kf
+
+
+class ForceStatus(StrEnum):
+    """Status of one :class:`ForceReading`."""
+
+    OK = "ok"
+    TARING = "taring"
+    NONFINITE = "nonfinite"
+
+
+class ForceReading(NamedTuple):
+    """One tick of :class:`ForceEstimator`; forces on the gripper, base frame, N.
+
+    Attributes
+    ----------
+    raw : numpy.ndarray, shape (3,)
+        Eq 2 without deadband, minus the tare offset. NaN on a non-finite tick.
+    smoothed : numpy.ndarray, shape (3,)
+        Kalman-filtered ``raw``; on a non-finite tick the filter's prediction
+        (the last value, the filter having skipped the bad measurement); NaN
+        before the first valid tick.
+    deadbanded : numpy.ndarray, shape (3,)
+        ``deadband(smoothed)``: what the damper (eq 3) uses. Zeros on a
+        non-finite tick. For the paper's metrics (force samples above 4 N,
+        Figs 5-6) compare ‖smoothed‖ or ‖raw‖ with the threshold: in
+        ``"shift"`` mode ‖deadbanded‖ is ‖smoothed‖ − 4 N.
+    valid : bool
+        False iff the inputs of this tick held a NaN or an infinity (or the
+        estimate overflowed).
+    status : ForceStatus
+        ``OK``, ``TARING`` (a tare window is being averaged; the previous
+        offset, initially zero, is still applied) or ``NONFINITE``.
+    """
+
+    raw: np.ndarray
+    smoothed: np.ndarray
+    deadbanded: np.ndarray
+    valid: bool
+    status: ForceStatus
+
+
+@dataclass(frozen=True)
+class ForceEstimatorConfig:
+    """Parameters of :class:`ForceEstimator`.
+
+    Paper's value: ``deadband_threshold`` (4 N). All others are ours,
+    including ``model``: the paper subtracts g(q) (``"gravity"``); we
+    subtract the inverse dynamics of the commanded motion by default.
+
+    Attributes
+    ----------
+    deadband_threshold : float
+        f_dz threshold on the force magnitude, N. Paper: 4 N.
+    deadband_mode : {"shift", "hard"}
+        See :func:`deadband`. Ours: ``"shift"`` (continuous).
+    rate_hz : float
+        Rate of :meth:`ForceEstimator.update`, Hz. Ours: 100 Hz, Baxter's
+        default SDK rate. Sets the process noise per tick.
+    torque_noise_std : tuple of 7 float
+        σ of the joint-torque noise, N·m, in :data:`dressing.interface.ARM_JOINTS`
+        order. Ours: 0.5 N·m (s0, s1, e0, e1) and 0.1 N·m (w0, w1, w2), the
+        simulated sensor's default.
+    force_noise_std : float or None
+        σ of the raw force per axis, N (the filter's measurement noise). None
+        (default): derived once, at the first valid tick after construction or
+        :meth:`ForceEstimator.reset`, from ``torque_noise_std`` through that
+        tick's (Jvᵀ)⁺ as ``√(trace R / 3)`` (:func:`force_noise_covariance`),
+        then held. For Baxter's right gripper over random joint
+        configurations this is 0.6 / 1.0 / 1.7 N (10th / 50th / 90th
+        percentile).
+    process_noise_density : float
+        Φ, N²/s: spectral density of the force random walk; q = Φ / rate_hz
+        per tick. Ours: 15 N²/s. With r = 1 N² it gives K = 0.32 at 100 Hz
+        (90 % step rise 60 ms, smoothed σ 0.44 N per axis) and K = 0.22 at
+        240 Hz (42 ms, 0.35 N). For K ≪ 1 the rise time grows as
+        √(r / (Φ · rate_hz)) and the smoothed σ as (r / rate_hz)^¼ Φ^¼.
+    tare_samples : int
+        Valid ticks averaged by :meth:`ForceEstimator.tare`. Ours: 50.
+    model : {"gravity", "inverse_dynamics"}
+        τ_model used by :meth:`ForceEstimator.update_from_robot`, see
+        :func:`model_torques`. Paper: ``"gravity"``. Ours:
+        ``"inverse_dynamics"``: moving freely along a 0.5 m path at 8 cm/s
+        with g(q) alone, 1.2 % of the ticks read more than the 4 N deadband
+        (peak 7.6 N, the arm's own inertia while it accelerates); with the
+        inverse dynamics of the commanded motion none did (peak 0.4 N)
+        (``benchmarks/force_accuracy.py``).
+    """
+
+    deadband_threshold: float = 4.0
+    deadband_mode: str = "shift"
+    rate_hz: float = 100.0
+    torque_noise_std: tuple[float, ...] = (0.5, 0.5, 0.5, 0.5, 0.1, 0.1, 0.1)
+    force_noise_std: float | None = None
+    process_noise_density: float = 15.0
+    tare_samples: int = 50
+    model: str = "inverse_dynamics"
+
+    def __post_init__(self):
+        if self.deadband_threshold < 0:
+            raise ValueError("deadband_threshold must be >= 0")
+        if self.deadband_mode not in DEADBAND_MODES:
+            raise ValueError(f"deadband_mode must be one of {DEADBAND_MODES}")
+        if self.rate_hz <= 0:
+            raise ValueError("rate_hz must be > 0")
+        if len(self.torque_noise_std) != 7 or min(self.torque_noise_std) < 0:
+            raise ValueError("torque_noise_std must be 7 values >= 0")
+        if self.force_noise_std is not None and self.force_noise_std <= 0:
+            raise ValueError("force_noise_std must be > 0 or None")
+        if self.process_noise_density <= 0:
+            raise ValueError("process_noise_density must be > 0")
+        if self.tare_samples < 1:
+            raise ValueError("tare_samples must be >= 1")
+        if self.model not in TORQUE_MODELS:
+            raise ValueError(f"model must be one of {TORQUE_MODELS}")
+
+
+class ForceEstimator:
+    """Eq 2 per tick, with taring, Kalman smoothing and the deadband.
+
+    Filter (ours): each base-frame axis is a constant force driven by white
+    noise (random walk), measured directly by the raw eq 2 estimate. With the
+    isotropic noise below, the three axes decouple and the Kalman filter of
+    :func:`reference_filter` reaches a fixed gain K within a few dozen ticks;
+    this class runs that steady-state filter, ``x ← x + K (z − x)``, in numpy
+    (a few µs, where filterpy's predict/update costs tens of µs). The state
+    starts at the first valid measurement (the limit of an uninformative
+    prior). Process noise q = ``process_noise_density / rate_hz`` N² per
+    tick, measurement noise r = ``force_noise_std²`` (or derived from the
+    torque noise at the first valid tick), K = ``steady_state_gain(q, r)``.
+    The step response is monotone (no overshoot): the 90 % rise takes
+    ``ln 0.1 / ln(1 − K)`` ticks, and white measurement noise of σ leaves
+    σ √(K / (2 − K)) per axis. A vector RMSE ≤ 1 N together with a rise
+    ≤ 100 ms is then reachable for σ ≤ 1.7 N per axis at 100 Hz (2.6 N at
+    240 Hz); the default Φ sits at that balance. Near a singularity σ grows
+    beyond it (σ_τ / σ_min(Jv)) and the derived r trades rise time for noise.
+
+    The filter runs on the un-tared estimate; the tare offset is subtracted
+    from its output, so a tare changes the output at once, without a
+    transient.
+
+    Non-finite input (NaN or ±inf in τ, τ_model or J): the tick is reported
+    with ``valid=False``, ``status=NONFINITE``, ``raw`` NaN, ``deadbanded``
+    zeros; the filter state and any tare window in progress skip it, so the
+    next valid tick is exactly as if the bad one had not happened.
+
+    Parameters
+    ----------
+    config : ForceEstimatorConfig, optional
+    """
+
+    def __init__(self, config: ForceEstimatorConfig | None = None):
+        self.config = config if config is not None else ForceEstimatorConfig()
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the filter state, the tare offset and any derived noise."""
+        cfg = self.config
+        self._process_var = cfg.process_noise_density / cfg.rate_hz
+        self._measurement_std = cfg.force_noise_std
+        self._gain = (
+            None
+            if cfg.force_noise_std is None
+            else steady_state_gain(self._process_var, cfg.force_noise_std**2)
+        )
+        self._x: np.ndarray | None = None
+        self._offset = np.zeros(3)
+        self._tare_sum = np.zeros(3)
+        self._tare_left = 0
+        self._tare_n = 0
+
+    @property
+    def gain(self) -> float | None:
+        """Steady-state Kalman gain K per tick; None until r is known."""
+        return self._gain
+
+    @property
+    def measurement_std(self) -> float | None:
+        """σ of the raw force per axis used by the filter, N; None until known."""
+        return self._measurement_std
+
+    @property
+    def offset(self) -> np.ndarray:
+        """Tare offset subtracted from every output, (3,), base frame, N."""
+        return self._offset.copy()
+
+    @property
+    def taring(self) -> bool:
+        """True while a tare window is being averaged."""
+        return self._tare_left > 0
+
+    def tare(self, samples: np.ndarray | None = None, n: int | None = None) -> None:
+        """Remove a constant load (e.g. the garment's weight) from the output.
+
+        Without ``samples``: average the un-tared eq 2 estimate over the next
+        ``n`` valid ticks (default ``config.tare_samples``) and, from the tick
+        that completes the window, subtract the mean. Until then the previous
+        offset stays applied and readings have status ``TARING``.
+        With ``samples``: take their mean as the offset now (cancelling a
+        window in progress).
+
+        Parameters
+        ----------
+        samples : array_like, shape (N, 3) or (3,), optional
+            Un-tared estimates of the load, e.g. from :func:`estimate_wrench`
+            (a :class:`ForceReading`'s ``raw`` plus :attr:`offset`), N.
+        n : int, optional
+            Window length in valid ticks.
+        """
+        if samples is not None:
+            s = np.asarray(samples, dtype=float).reshape(-1, 3)
+            if len(s) == 0 or not np.isfinite(s).all():
+                raise ValueError("samples must be a non-empty finite (N, 3) array")
+            self._offset = s.mean(axis=0)
+            self._tare_left = 0
+            return
+        n = self.config.tare_samples if n is None else int(n)
+        if n < 1:
+            raise ValueError("n must be >= 1")
+        self._tare_sum = np.zeros(3)
+        self._tare_n = n
+        self._tare_left = n
+
+    def update(self, tau: np.ndarray, tau_model: np.ndarray, J: np.ndarray) -> ForceReading:
+        """One tick: eq 2, tare, Kalman filter, deadband.
+
+        Parameters
+        ----------
+        tau : array_like, shape (7,)
+            Measured joint torques, N·m.
+        tau_model : array_like, shape (7,)
+            g(q) or the inverse dynamics of the motion, N·m
+            (:func:`model_torques`).
+        J : array_like, shape (6, 7) or (3, 7)
+            Jacobian of the task point, base frame (translational rows used).
+
+        Returns
+        -------
+        ForceReading
+            Forces on the gripper, base frame, N.
+        """
+        cfg = self.config
+        z = estimate_wrench(tau, tau_model, J)
+        if not math.isfinite(z[0] + z[1] + z[2]):
+            return self._nonfinite()
+        if self._x is None:
+            if self._gain is None:
+                r = np.trace(force_noise_covariance(J, cfg.torque_noise_std)) / 3.0
+                self._measurement_std = math.sqrt(r)
+                self._gain = steady_state_gain(self._process_var, r)
+            self._x = z.copy()
+        else:
+            self._x += self._gain * (z - self._x)
+        status = ForceStatus.OK
+        if self._tare_left:
+            self._tare_sum += z
+            self._tare_left -= 1
+            if self._tare_left:
+                status = ForceStatus.TARING
+            else:
+                self._offset = self._tare_sum / self._tare_n
+        smoothed = self._x - self._offset
+        return ForceReading(
+            z - self._offset,
+            smoothed,
+            deadband(smoothed, cfg.deadband_threshold, cfg.deadband_mode),
+            True,
+            status,
+        )
+
+    def update_from_robot(
+        self,
+        robot: RobotArm,
+        arm: str,
+        qdot_cmd: np.ndarray | None = None,
+        qddot_cmd: np.ndarray | None = None,
+        offset: np.ndarray | None = None,
+    ) -> ForceReading:
+        """:meth:`update` with τ, τ_model and J read from a robot.
+
+        Parameters
+        ----------
+        robot : RobotArm
+        arm : {"right", "left"}
+        qdot_cmd, qddot_cmd : array_like, shape (7,), optional
+            The motion the measured τ was produced with (rad/s, rad/s²), used
+            only when ``config.model == "inverse_dynamics"``; by default the
+            robot's joint-controller set-point and its rate
+            (``robot.commanded_motion``).
+        offset : array_like, shape (3,), optional
+            Task point in the gripper frame, m, passed to ``robot.jacobian``.
+
+        Returns
+        -------
+        ForceReading
+        """
+        if self.config.model == "inverse_dynamics" and qdot_cmd is None and qddot_cmd is None:
+            qdot_cmd, qddot_cmd = robot.commanded_motion(arm)
+        tau_model = model_torques(robot, arm, self.config.model, qdot_cmd, qddot_cmd)
+        return self.update(robot.joint_torques(arm), tau_model, robot.jacobian(arm, offset))
+
+    def _nonfinite(self) -> ForceReading:
+        held = np.full(3, np.nan) if self._x is None else self._x - self._offset
+        return ForceReading(np.full(3, np.nan), held, np.zeros(3), False, ForceStatus.NONFINITE)
