@@ -1,0 +1,123 @@
+"""The yielding check of Section III: a sustained push during a straight waypoint path.
+
+The right gripper follows a straight path under :class:`HierarchicalController`
+while a known force pushes it orthogonally to the path (pybullet's
+``applyExternalForce``, so the push reaches the joint torques and eq 2 reads
+it). With the high-priority task on, the gripper moves along the push and the
+path motion, orthogonal to it, goes on in the null space; with it off
+(position control only) the gripper holds its path and resists.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dressing.control import ControllerConfig, HierarchicalController
+from dressing.force import ForceEstimator, ForceEstimatorConfig
+from dressing.sim.baxter import Baxter, BaxterConfig, SEA_TORQUE_NOISE_STD
+from dressing.sim.push import GripperPush, step_force
+from dressing.sim.scene import Scene
+
+SUBSTEPS = 2
+RATE_HZ = 100.0
+
+
+@dataclass(frozen=True)
+class PushTrace:
+    """Traces of one push check, at the 100 Hz control rate.
+
+    Attributes
+    ----------
+    time : ndarray, shape (T,)
+        s.
+    position : ndarray, shape (T, 3)
+        Gripper endpoint, m, base frame.
+    applied : ndarray, shape (T, 3)
+        The known push, N.
+    raw, smoothed, deadbanded : ndarray, shape (T, 3)
+        Eq 2 estimates, N.
+    push_direction, path_direction : ndarray, shape (3,)
+        Unit vectors.
+    push_start, push_stop : float
+        s.
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    applied: np.ndarray
+    raw: np.ndarray
+    smoothed: np.ndarray
+    deadbanded: np.ndarray
+    push_direction: np.ndarray
+    path_direction: np.ndarray
+    push_start: float
+    push_stop: float
+
+    def displacement_along_push(self) -> float:
+        """Gripper displacement along the push while it lasts, m."""
+        start, stop = np.searchsorted(self.time, [self.push_start, self.push_stop])
+        return float((self.position[stop - 1] - self.position[start]) @ self.push_direction)
+
+    def speed_along_push(self, start: float, stop: float) -> np.ndarray:
+        """Gripper speed along the push between ``start`` and ``stop`` s, m/s, one value per tick."""
+        inside = (self.time >= start) & (self.time <= stop)
+        return np.diff(self.position[inside], axis=0) @ self.push_direction / np.diff(self.time[inside])[:, None].ravel()
+
+    def path_progress(self) -> float:
+        """Gripper displacement along the path direction over the whole trace, m."""
+        return float((self.position[-1] - self.position[0]) @ self.path_direction)
+
+
+def push_during_path(high_priority: bool, force: float = 10.0, push_direction=(1.0, 0.0, 0.0),
+                     path=(0.0, 0.3, 0.0), push_start: float = 1.0, push_duration: float = 2.0,
+                     duration: float = 5.0, torque_noise: bool = True, seed: int = 0,
+                     controller: ControllerConfig | None = None) -> PushTrace:
+    """Run the check once.
+
+    Parameters
+    ----------
+    high_priority : bool
+        The full controller (True) or position control only (False).
+    force : float
+        Push magnitude, N.
+    push_direction, path : array_like, shape (3,)
+        Push direction (unit after normalising) and the path from the
+        gripper's start, m, base frame.
+    push_start, push_duration, duration : float
+        s.
+    torque_noise : bool
+        Simulated torque-sensor noise on (:data:`SEA_TORQUE_NOISE_STD`).
+    seed : int
+        Seed of the torque noise.
+    controller : ControllerConfig, optional
+        Controller parameters; ``high_priority`` is overridden.
+    """
+    push_direction = np.asarray(push_direction, float) / np.linalg.norm(push_direction)
+    path = np.asarray(path, float)
+    config = ControllerConfig(**{**(controller or ControllerConfig()).__dict__, "high_priority": high_priority})
+    with Scene() as scene:
+        robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD if torque_noise else 0.0,
+                                           seed=seed))
+        pusher = GripperPush(robot, step_force(force, push_direction, push_start, push_start + push_duration))
+        scene.step(20)
+        estimator = ForceEstimator(ForceEstimatorConfig(rate_hz=RATE_HZ))
+        estimator.tare(n=20)
+        controller_ = HierarchicalController(config)
+        start, orientation = robot.gripper_pose("right")
+        target = start + path
+        logs = {k: [] for k in ("time", "position", "applied", "raw", "smoothed", "deadbanded")}
+        for _ in range(int(duration * RATE_HZ)):
+            reading = estimator.update_from_robot(robot, "right")
+            position, quat = robot.gripper_pose("right")
+            qdot = controller_.step(reading.deadbanded, robot.jacobian("right"), position, quat, target, orientation)
+            robot.command_velocities("right", qdot)
+            scene.step(SUBSTEPS)
+            for key, value in (("time", scene.time), ("position", robot.gripper_pose("right")[0]),
+                               ("applied", pusher.last_force), ("raw", reading.raw),
+                               ("smoothed", reading.smoothed), ("deadbanded", reading.deadbanded)):
+                logs[key].append(value)
+    arrays = {k: np.array(v) for k, v in logs.items()}
+    return PushTrace(**arrays, push_direction=push_direction, path_direction=path / np.linalg.norm(path),
+                     push_start=push_start, push_stop=push_start + push_duration)

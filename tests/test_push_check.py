@@ -1,0 +1,36 @@
+"""Section III on the simulated Baxter: yield to a sustained push in priority, keep dressing in the null space."""
+
+import numpy as np
+import pytest
+
+from dressing.experiments.push_check import push_during_path
+
+
+@pytest.fixture(scope="module")
+def traces():
+    return {hp: push_during_path(high_priority=hp, seed=4) for hp in (True, False)}
+
+
+def test_full_controller_yields_along_the_push(traces):
+    assert traces[True].displacement_along_push() >= 0.05
+
+
+def test_position_control_only_resists_the_push(traces):
+    assert abs(traces[False].displacement_along_push()) < 0.01
+
+
+def test_path_progress_orthogonal_to_the_push_goes_on(traces):
+    full, position_only = traces[True].path_progress(), traces[False].path_progress()
+    assert position_only > 0.2
+    assert abs(full - position_only) / position_only < 0.2
+
+
+def test_yielding_settles_to_the_damper_speed_and_stops_after_release(traces):
+    trace = traces[True]
+    steady = trace.speed_along_push(trace.push_start + 0.5, trace.push_stop)
+    damper = 0.01 * (10.0 - 4.0)
+    assert np.median(steady) == pytest.approx(damper, rel=0.2)
+    assert np.std(steady[len(steady) // 2:]) <= np.std(steady[: len(steady) // 2]) + 0.01
+    after = trace.time > trace.push_stop + 0.5
+    assert np.abs(trace.deadbanded[after]).max() == 0.0
+    assert np.abs(trace.speed_along_push(trace.push_stop + 0.5, trace.time[-1])).max() < 0.08
