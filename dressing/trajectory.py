@@ -1,0 +1,269 @@
+"""Online trajectory update of Section IV-C: the constrained argmax of eqs 7 and 8.
+
+When the user has pushed the gripper away and the force has gone, the robot
+picks its next target from the user model: among the M latent grid points
+x̂_k, the one of highest KDE density f̂(x̂_k) (eq 7) whose reconstructed
+posture ŷ_k lies at a distance d from the gripper position Pg with
+``dr < d < dl`` (eq 8). d is the distance from Pg to the reconstructed arm,
+the polyline hand–elbow–shoulder; dr is the arm's radius and dl an artificial
+bound that keeps the sleeve near the arm's current posture. The target is the
+elbow of ŷ* while the forearm is dressed and its shoulder while the upper arm
+is dressed.
+
+Pure numpy: the grid's densities and reconstructed postures are computed once
+by :class:`dressing.user_model.LatentUserModel`; a query costs a few
+vectorised passes over the M postures (about 0.2 ms for M = 10,000).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+Phase = Literal["forearm", "upper_arm"]
+PHASES: tuple[Phase, ...] = ("forearm", "upper_arm")
+
+Status = Literal["ok", "widened", "no_feasible_posture", "nan_gripper_position"]
+
+_TARGET_SLICE = {"forearm": slice(3, 6), "upper_arm": slice(6, 9)}
+
+
+@dataclass(frozen=True)
+class TrajectoryConfig:
+    """Constraint parameters of eq 8.
+
+    Attributes
+    ----------
+    arm_radius : float
+        dr, m: a candidate arm must be farther than this from the gripper
+        (ours: 0.04 m, a forearm's radius; the paper gives no value).
+    distance_bound : float
+        dl, m: and nearer than this (ours: 0.15 m; the paper gives no value).
+    distance_bound_step : float
+        m: when no grid posture satisfies eq 8, dl is widened by this step
+        (ours: 0.05 m) ...
+    distance_bound_max : float
+        m: ... up to this bound (ours: 0.30 m), after which the updater
+        reports that it has no target.
+    """
+
+    arm_radius: float = 0.04
+    distance_bound: float = 0.15
+    distance_bound_step: float = 0.05
+    distance_bound_max: float = 0.30
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.arm_radius < self.distance_bound <= self.distance_bound_max:
+            raise ValueError(
+                "TrajectoryConfig needs 0 <= arm_radius < distance_bound <= distance_bound_max, got "
+                f"{self.arm_radius!r}, {self.distance_bound!r}, {self.distance_bound_max!r}"
+            )
+        if not self.distance_bound_step > 0.0:
+            raise ValueError(f"TrajectoryConfig.distance_bound_step must be > 0, got {self.distance_bound_step!r}")
+
+
+@dataclass(frozen=True)
+class TargetChoice:
+    """The result of one trajectory update.
+
+    Attributes
+    ----------
+    status : {"ok", "widened", "no_feasible_posture", "nan_gripper_position"}
+        ``"ok"``: eq 8 held with the configured dl. ``"widened"``: it held only
+        with a wider dl (``distance_bound``). ``"no_feasible_posture"``: no grid
+        posture satisfies eq 8 even with ``distance_bound_max``.
+        ``"nan_gripper_position"``: the gripper position was not finite. In the
+        last two cases there is no target (:attr:`hold` is True): the robot
+        should hold its position and not move towards a stale target.
+    target : ndarray, shape (3,), or None
+        Next gripper target, m, base frame: elbow (forearm phase) or shoulder
+        (upper-arm phase) of ``posture``.
+    posture : ndarray, shape (9,), or None
+        ŷ*, the chosen reconstructed posture [hand, elbow, shoulder], m.
+    index : int or None
+        Its index k in the grid.
+    density : float or None
+        Its normalised density f̂(x̂_k).
+    distance : float or None
+        Its distance d to the gripper, m.
+    distance_bound : float or None
+        The dl used, m (the largest tried when there is no target; None for a
+        non-finite gripper position).
+    """
+
+    status: Status
+    target: np.ndarray | None = None
+    posture: np.ndarray | None = None
+    index: int | None = None
+    density: float | None = None
+    distance: float | None = None
+    distance_bound: float | None = None
+
+    @property
+    def hold(self) -> bool:
+        """True when there is no target and the robot should hold."""
+        return self.target is None
+
+
+def initial_waypoints(skeleton: np.ndarray) -> np.ndarray:
+    """Waypoints of the initial trajectory hand → elbow → shoulder (Section IV-A).
+
+    Parameters
+    ----------
+    skeleton : ndarray, shape (9,)
+        The camera's posture read-out at initialisation, [hand, elbow,
+        shoulder] xyz in the robot base frame, m.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Rows: hand, elbow, shoulder positions, m.
+    """
+    skeleton = np.asarray(skeleton, dtype=float)
+    if skeleton.shape != (9,):
+        raise ValueError(f"skeleton must have shape (9,), got shape {skeleton.shape}")
+    if not np.isfinite(skeleton).all():
+        raise ValueError(f"skeleton has NaN or inf values: {skeleton}")
+    return skeleton.reshape(3, 3).copy()
+
+
+def _check_position(gripper_position: np.ndarray) -> np.ndarray:
+    position = np.asarray(gripper_position, dtype=float)
+    if position.shape != (3,):
+        raise ValueError(f"gripper_position must have shape (3,), got shape {position.shape}")
+    return position
+
+
+class TrajectoryUpdater:
+    """Picks the next dressing target from the latent grid (eqs 7, 8).
+
+    Parameters
+    ----------
+    grid_density : ndarray, shape (M,)
+        f̂(x̂_k) of eq 6 at the M grid points, normalised to [0, 1].
+    grid_postures : ndarray, shape (M, 9)
+        Reconstructed posture ŷ_k of each grid point, [hand, elbow, shoulder]
+        xyz in the robot base frame, m.
+    config : TrajectoryConfig, optional
+        Constraint parameters; defaults to ``TrajectoryConfig()``.
+    """
+
+    def __init__(
+        self, grid_density: np.ndarray, grid_postures: np.ndarray, config: TrajectoryConfig | None = None
+    ) -> None:
+        density = np.asarray(grid_density, dtype=float)
+        postures = np.asarray(grid_postures, dtype=float)
+        if density.ndim != 1 or density.size == 0:
+            raise ValueError(f"grid_density must have shape (M,) with M >= 1, got shape {density.shape}")
+        if postures.shape != (density.size, 9):
+            raise ValueError(f"grid_postures must have shape ({density.size}, 9), got shape {postures.shape}")
+        if not (np.isfinite(density).all() and np.isfinite(postures).all()):
+            raise ValueError("grid_density and grid_postures must be finite")
+        self.config = TrajectoryConfig() if config is None else config
+        self._density = density.copy()
+        self._postures = postures.copy()
+        hand, elbow, shoulder = postures[:, 0:3], postures[:, 3:6], postures[:, 6:9]
+        # Segment j of grid posture k runs from s = starts[j, k] along v = vectors[j, k]:
+        # forearm (hand → elbow) and upper arm (elbow → shoulder). With w = p - s,
+        # the closest point is at t = clip(w.v / |v|^2, 0, 1) and
+        # d^2 = |w|^2 - 2 t w.v + t^2 |v|^2, where |w|^2 = |p|^2 - 2 p.s + |s|^2 and
+        # w.v = p.v - s.v: a query is a few flat passes over (4, M) and (2, M) arrays.
+        # (Elementwise on purpose: a BLAS product here wakes BLAS threads that
+        # then compete with the rest of the query on a busy machine.)
+        starts = np.stack([hand, elbow])  # (2, M, 3)
+        vectors = np.stack([elbow - hand, shoulder - elbow])
+        self._frames = np.ascontiguousarray(np.concatenate([starts, vectors]).transpose(2, 0, 1))  # (3, 4, M)
+        self._start_norm2 = np.sum(starts**2, axis=2)  # (2, M)
+        self._start_dot_vector = np.sum(starts * vectors, axis=2)
+        self._vector_norm2 = np.sum(vectors**2, axis=2)
+        # Segments shorter than 1e-12 m count as points (t = 0).
+        self._inv_vector_norm2 = np.divide(
+            1.0, self._vector_norm2, out=np.zeros_like(self._vector_norm2), where=self._vector_norm2 > 1e-24
+        )
+
+    @classmethod
+    def from_user_model(cls, model, config: TrajectoryConfig | None = None) -> TrajectoryUpdater:
+        """Build from a fitted :class:`dressing.user_model.LatentUserModel`'s grid."""
+        return cls(model.grid_density_, model.grid_postures_, config)
+
+    def distances(self, gripper_position: np.ndarray) -> np.ndarray:
+        """Distance d of eq 8 from a point to every grid posture's arm polyline.
+
+        Parameters
+        ----------
+        gripper_position : ndarray, shape (3,)
+            Pg, m, base frame; finite.
+
+        Returns
+        -------
+        ndarray, shape (M,)
+            Smallest point-to-segment distance to the hand–elbow and
+            elbow–shoulder segments of each grid posture, m.
+        """
+        position = _check_position(gripper_position)
+        if not np.isfinite(position).all():
+            raise ValueError(f"gripper_position must be finite, got {position}")
+        return np.sqrt(self._squared_distances(position))
+
+    def _squared_distances(self, position: np.ndarray) -> np.ndarray:
+        """d^2 (M,), m^2, for a finite position (3,)."""
+        frames = self._frames
+        projections = frames[0] * position[0] + frames[1] * position[1] + frames[2] * position[2]  # p.s, p.v
+        w_dot_v = projections[2:] - self._start_dot_vector
+        along = np.clip(w_dot_v * self._inv_vector_norm2, 0.0, 1.0)
+        w_norm2 = float(np.sum(position**2)) - 2.0 * projections[:2] + self._start_norm2
+        d2 = w_norm2 - along * (2.0 * w_dot_v - along * self._vector_norm2)
+        return np.maximum(np.min(d2, axis=0), 0.0)
+
+    def select(self, gripper_position: np.ndarray, phase: Phase) -> TargetChoice:
+        """Solve eqs 7, 8 for the current gripper position.
+
+        The feasible set is ``dr < d < dl``; if it is empty, dl is widened by
+        ``distance_bound_step`` up to ``distance_bound_max``. Among feasible
+        grid points the one of highest density wins (the first in grid order
+        on a tie).
+
+        Parameters
+        ----------
+        gripper_position : ndarray, shape (3,)
+            Pg, the gripper position when the force went away, m, base frame.
+        phase : {"forearm", "upper_arm"}
+            Which part of the arm is being dressed: the target is the chosen
+            posture's elbow or shoulder.
+
+        Returns
+        -------
+        TargetChoice
+            The choice; ``hold`` is True when there is none (see its
+            ``status``).
+        """
+        position = _check_position(gripper_position)
+        if phase not in PHASES:
+            raise ValueError(f"phase must be one of {PHASES}, got {phase!r}")
+        if not np.isfinite(position).all():
+            return TargetChoice(status="nan_gripper_position")
+        cfg = self.config
+        d2 = self._squared_distances(position)
+        outside_arm = d2 > cfg.arm_radius**2
+        bound = cfg.distance_bound
+        widened = False
+        while True:
+            feasible = outside_arm & (d2 < bound**2)
+            if feasible.any():
+                k = int(np.argmax(np.where(feasible, self._density, -np.inf)))
+                posture = self._postures[k].copy()
+                return TargetChoice(
+                    status="widened" if widened else "ok",
+                    target=posture[_TARGET_SLICE[phase]].copy(),
+                    posture=posture,
+                    index=k,
+                    density=float(self._density[k]),
+                    distance=float(np.sqrt(d2[k])),
+                    distance_bound=bound,
+                )
+            if bound >= cfg.distance_bound_max:
+                return TargetChoice(status="no_feasible_posture", distance_bound=bound)
+            bound = min(bound + cfg.distance_bound_step, cfg.distance_bound_max)
+            widened = True
