@@ -96,6 +96,10 @@ sub-N·m noise at rest; we use 0.5 N·m on the large shoulder/elbow joints and
 0.1 N·m on the wrist."""
 
 
+MOTOR_FORCE_UPDATE_COMMANDS = 10
+"""Velocity commands between updates of the motors' gravity allowance (0.1 s at 100 Hz; g(q) changes slowly)."""
+
+
 class Baxter:
     """Baxter loaded into a :class:`Scene`, implementing :class:`RobotArm`.
 
@@ -167,6 +171,7 @@ class Baxter:
         self._setpoint_accel = {arm: np.zeros(7) for arm in ARMS}
         self._reference = {arm: np.zeros(7) for arm in ARMS}
         self._motor_force: dict[str, list[float]] = {}
+        self._commands_since_force_update = {arm: 0 for arm in ARMS}
         for arm in ARMS:
             self.reset_arm(arm, NEUTRAL_POSTURE[arm])
         self._hold_other_joints()
@@ -345,7 +350,8 @@ class Baxter:
         The vector is scaled as a whole, so its direction is kept, until every
         joint is within its URDF velocity limit. Each motor's torque is
         bounded by the joint's URDF effort limit on top of the model gravity
-        torque |g_i(q)| (updated at every command): Baxter's s1 counterbalance
+        torque |g_i(q)| (updated every :data:`MOTOR_FORCE_UPDATE_COMMANDS`
+        commands and at every reset): Baxter's s1 counterbalance
         springs and its gravity-compensating joint controller, without which
         the URDF's 50 N·m cannot even hold s1 in the neutral posture (it needs
         51 N·m). The command holds until the next call; the other arm keeps
@@ -369,7 +375,7 @@ class Baxter:
         arm = self._check_arm(arm)
         qdot = self._check_vector(qdot, "qdot")
         self._command[arm] = clamp_velocities(qdot, self._vmax[arm])
-        self._update_motor_force(arm)
+        self._update_motor_force(arm, every=MOTOR_FORCE_UPDATE_COMMANDS)
         return self._command[arm].copy()
 
     def commanded_motion(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
@@ -389,8 +395,11 @@ class Baxter:
         self._reference[arm] = q.copy()
         self._update_motor_force(arm)
 
-    def _update_motor_force(self, arm: str) -> None:
-        self._motor_force[arm] = (self._effort[arm] + np.abs(self.gravity_torques(arm))).tolist()
+    def _update_motor_force(self, arm: str, every: int = 1) -> None:
+        self._commands_since_force_update[arm] += 1
+        if self._commands_since_force_update[arm] >= every:
+            self._motor_force[arm] = (self._effort[arm] + np.abs(self.gravity_torques(arm))).tolist()
+            self._commands_since_force_update[arm] = 0
 
     def _joint_control(self, dt: float) -> None:
         a_max = self.config.max_joint_acceleration
