@@ -21,6 +21,7 @@ CAMERAS = {
     "side": dict(target=(0.55, -0.2, 0.15), distance=2.0, yaw=0.0, pitch=-15.0),
     "top": dict(target=(0.55, -0.2, 0.0), distance=2.2, yaw=90.0, pitch=-75.0),
     "user": dict(target=(0.55, -0.2, 0.2), distance=1.6, yaw=-120.0, pitch=-25.0),
+    "dressing": dict(target=(0.8, -0.6, -0.05), distance=1.8, yaw=-50.0, pitch=-25.0),
 }
 """Named snapshot cameras: look-at target (m, base frame), distance (m), yaw and pitch (deg)."""
 

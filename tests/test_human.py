@@ -1,0 +1,402 @@
+"""The simulated user: body, braces, kinematics, muscles, motion, camera, and Baxter's reach of the dressing path."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pybullet as pb
+import pytest
+
+from dressing.sim.baxter import Baxter, quat_to_matrix
+from dressing.sim.human import (
+    CONDITIONS,
+    DEG,
+    DRESSING_ORIENTATION,
+    DRESSING_SCENARIOS,
+    HEALTHY,
+    MODELING_SCENARIOS,
+    PERTURBATIONS,
+    SCENARIOS,
+    SEGMENTS,
+    SLEEVE_OFFSET,
+    USERS,
+    WINTER_LENGTH_RATIOS,
+    CameraConfig,
+    JointRanges,
+    JointTrajectory,
+    Placement,
+    RandomMotionConfig,
+    SimulatedUser,
+    SkeletonCamera,
+    Strength,
+    arm_points,
+    arm_postures,
+    body_clearance,
+    check_dressing_path,
+    dressing_path,
+    get_scenario,
+    minimum_jerk,
+    move_duration,
+    perturbation,
+    perturbation_target,
+    random_motion,
+    skeleton_readout,
+)
+from dressing.sim.scene import Scene
+
+
+@pytest.fixture(scope="module")
+def scene():
+    with Scene() as world:
+        yield world
+
+
+# ------------------------------------------------------------ body and braces
+def test_body_sizes_follow_winter_ratios_and_are_adult_sized():
+    for name, body in USERS.items():
+        assert body.upper_arm_length == pytest.approx(WINTER_LENGTH_RATIOS["upper_arm"] * body.height)
+        assert body.forearm_length == pytest.approx(WINTER_LENGTH_RATIOS["forearm"] * body.height)
+        assert body.hand_length == pytest.approx(WINTER_LENGTH_RATIOS["hand"] * body.height)
+        assert 1.55 <= body.height <= 1.90 and 50 <= body.mass <= 95, name
+        assert 0.035 <= body.arm_radius <= 0.06 and body.arm_radius == body.upper_arm_radius
+        assert 0.50 <= body.shoulder_height <= 0.62  # above the seat
+        assert body.torso_half_width + body.upper_arm_radius < body.shoulder_offset  # the arm hangs clear
+    assert USERS["user1"].upper_arm_length == pytest.approx(0.3255)
+
+
+def test_every_brace_only_removes_motion():
+    for name, ranges in CONDITIONS.items():
+        assert np.all(ranges.low >= HEALTHY.low) and np.all(ranges.high <= HEALTHY.high), name
+    both = CONDITIONS["elbow+shoulder"]
+    np.testing.assert_array_equal(both.low, np.maximum(CONDITIONS["elbow"].low, CONDITIONS["shoulder"].low))
+    np.testing.assert_array_equal(both.high, np.minimum(CONDITIONS["elbow"].high, CONDITIONS["shoulder"].high))
+    assert np.degrees(CONDITIONS["elbow"].high[3] - CONDITIONS["elbow"].low[3]) == pytest.approx(60.0)
+    assert np.degrees(CONDITIONS["shoulder"].high[1]) == pytest.approx(60.0)
+
+
+def test_joint_ranges_refuse_nonsense():
+    with pytest.raises(ValueError, match="lower bound must be below"):
+        JointRanges((0.0, 0.0, 0.0, 1.0), (1.0, 1.0, 1.0, 0.5))
+    with pytest.raises(ValueError, match="4 lower and 4 upper"):
+        JointRanges((0.0, 0.0), (1.0, 1.0))
+
+
+def test_scenarios_are_the_papers_six_plus_the_modelling_user():
+    assert len(DRESSING_SCENARIOS) == 6 and len(set(DRESSING_SCENARIOS)) == 6
+    assert {get_scenario(n).user for n in DRESSING_SCENARIOS} == set(USERS)
+    assert sorted(get_scenario(n).condition for n in DRESSING_SCENARIOS) == sorted(
+        ["elbow", "elbow", "shoulder", "shoulder", "elbow+shoulder", "elbow+shoulder"])
+    assert [get_scenario(n).condition for n in MODELING_SCENARIOS] == list(CONDITIONS)
+    with pytest.raises(ValueError, match="unknown scenario 'user9-elbow'"):
+        get_scenario("user9-elbow")
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_rest_posture_is_allowed_and_clear_of_the_body(name):
+    scenario = SCENARIOS[name]
+    assert scenario.ranges.contains(scenario.rest_posture)
+    assert body_clearance(scenario.rest_posture, scenario.body) > 0.02
+    hand, elbow, shoulder = arm_postures(scenario.rest_posture, scenario.body, scenario.placement).reshape(3, 3)
+    assert hand[1] > elbow[1] > shoulder[1]  # held out across the front of the robot: the path runs along -y
+
+
+# ------------------------------------------------------------------ kinematics
+@pytest.mark.parametrize("user", list(USERS))
+def test_numpy_kinematics_match_the_pybullet_body(scene, user):
+    scenario = replace(SCENARIOS["user1-healthy"], body=USERS[user])
+    human = SimulatedUser(scene, scenario)
+    rng = np.random.default_rng(4)
+    worst = 0.0
+    for q in rng.uniform(scenario.ranges.low, scenario.ranges.high, size=(40, 4)):
+        human.reset(q)
+        worst = max(worst, np.abs(human.points() - arm_points(q, scenario.body, scenario.placement)).max())
+        np.testing.assert_allclose(human.posture(), arm_postures(q, scenario.body, scenario.placement), atol=1e-6)
+    assert worst < 1e-6
+    np.testing.assert_allclose(human.joint_positions(), q, atol=1e-9)
+
+
+def test_capsules_lie_along_their_segments_not_at_the_joints(scene):
+    scenario = SCENARIOS["user1-healthy"]
+    human = SimulatedUser(scene, scenario)
+    human.reset(np.zeros(4))  # hanging straight down
+    body, placement = scenario.body, scenario.placement
+    forward = placement.rotation()[:, 0]
+    shoulder = placement.shoulder_position(body)
+    depths = np.cumsum(body.segment_lengths)
+    for k, segment in enumerate(SEGMENTS):
+        middle = depths[k] - 0.5 * body.segment_lengths[k]
+        point = shoulder - np.array([0.0, 0.0, middle])
+        hit = pb.rayTest((point + 0.3 * forward).tolist(), (point - 0.3 * forward).tolist(),
+                         physicsClientId=scene.client)[0]
+        assert hit[0] == human.arm and hit[1] == human.segment_link(segment)
+        # the ray meets the capsule's surface one radius in front of the segment's axis
+        assert np.linalg.norm(np.asarray(hit[3]) - point) == pytest.approx(body.segment_radii[k], abs=2e-3)
+    below = shoulder - np.array([0.0, 0.0, depths[-1] + 0.02])
+    assert pb.rayTest((below + 0.3 * forward).tolist(), (below - 0.3 * forward).tolist(),
+                      physicsClientId=scene.client)[0][0] != human.arm
+
+
+# -------------------------------------------------------------------- muscles
+def test_motors_hold_the_arm_against_gravity_at_rest():
+    with Scene() as world:
+        scenario = get_scenario("user3-shoulder")
+        human = SimulatedUser(world, scenario)
+        world.step(400)
+        np.testing.assert_allclose(human.joint_positions(), scenario.rest_posture, atol=2e-3)
+        tau, g = human.motor_torques(), human.gravity_torques()
+        assert np.abs(g[1]) > 3.0  # the arm is heavy ...
+        np.testing.assert_allclose(tau, g, atol=0.05)  # ... and the motors carry it
+        assert np.all(np.abs(tau) <= human.torque_limits() + 1e-9)
+
+
+def test_arm_follows_a_sudden_move_within_its_speed_limit():
+    with Scene() as world:
+        scenario = get_scenario("user1-shoulder")
+        human = SimulatedUser(world, scenario)
+        move = human.perturb("move_to_fixed", start=0.2)
+        errors, speeds = [], []
+        while world.time < move.end + 0.5:
+            world.step()
+            errors.append(np.abs(human.joint_positions() - move.evaluate(world.time)[0]).max())
+            speeds.append(np.abs(human.joint_velocities()).max())
+        assert max(errors) < 0.03
+        assert max(speeds) <= scenario.strength.max_speed + 1e-6
+        np.testing.assert_allclose(human.joint_positions(), move.positions[-1], atol=5e-3)
+
+
+def _blocked_elbow(effort):
+    """Flex the elbow of an arm held forwards into a fixed box; return the contact and the bound."""
+    scenario = get_scenario("user1-healthy")
+    with Scene() as world:
+        q0 = np.array([90.0, 90.0, 0.0, 30.0]) * DEG  # upper arm forwards, elbow axis vertical: no gravity on it
+        human = SimulatedUser(world, scenario)
+        human.reset(q0)
+        body, rotation = scenario.body, scenario.placement.rotation()
+        elbow = arm_points(q0, body, scenario.placement)[1]
+        blocked_at, lever = 75.0 * DEG, 0.6 * body.forearm_length
+        along = rotation @ [math.cos(blocked_at), math.sin(blocked_at), 0.0]
+        sweep = rotation @ [-math.sin(blocked_at), math.cos(blocked_at), 0.0]
+        half = 0.02
+        centre = elbow + lever * along + (body.forearm_radius + half) * sweep
+        box_shape = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[half, half, 0.1], physicsClientId=world.client)
+        quat = pb.getQuaternionFromEuler([0.0, 0.0, math.atan2(sweep[1], sweep[0])])  # box x axis along the sweep
+        box = pb.createMultiBody(0.0, box_shape, -1, centre.tolist(), quat, physicsClientId=world.client)
+        target = q0.copy()
+        target[3] = 130.0 * DEG
+        human.follow(JointTrajectory(np.array([0.0, 0.5]), np.array([q0, target])), effort)
+        world.step(600)
+        force, torque = np.zeros(3), 0.0
+        axis = rotation @ [0.0, 0.0, 1.0]
+        contacts = pb.getContactPoints(human.arm, box, physicsClientId=world.client)
+        for contact in contacts:
+            f = (contact[9] * np.asarray(contact[7])  # on the arm: normal force (normal from the box) and friction
+                 + contact[10] * np.asarray(contact[11]) + contact[12] * np.asarray(contact[13]))
+            force += f
+            torque += np.cross(np.asarray(contact[5]) - elbow, f) @ axis
+        links = {contact[3] for contact in contacts}
+        bound = scenario.strength.torque_bound(effort)[3]
+        return force, abs(torque), bound, links, human.joint_positions()[3]
+
+
+@pytest.mark.parametrize("effort, newtons", [((1.0, 1.0, 1.0, 0.3), (60.0, 80.0)), ("max", (200.0, 260.0))])
+def test_blocked_arm_presses_with_the_force_its_strength_sets(effort, newtons):
+    force, torque, bound, links, elbow_angle = _blocked_elbow(effort)
+    assert links == {2 + SEGMENTS.index("forearm")}
+    assert elbow_angle == pytest.approx(75.0 * DEG, abs=2 * DEG)  # stopped by the box
+    assert torque == pytest.approx(bound, rel=0.02)  # the elbow presses with its full share of strength ...
+    assert newtons[0] <= np.linalg.norm(force) <= newtons[1]  # ... about 70 N (comfortable) or 235 N (max) at 0.15 m
+
+
+def test_a_push_beyond_its_strength_moves_the_arm():
+    def push(newtons):
+        with Scene() as world:
+            scenario = get_scenario("user1-shoulder")
+            human = SimulatedUser(world, scenario)
+            world.step(50)
+            start = human.points()[3]
+            hand_link = human.segment_link("hand")
+
+            def press(dt):
+                pb.applyExternalForce(human.arm, hand_link, [0.0, 0.0, newtons], human.points()[3].tolist(),
+                                      pb.WORLD_FRAME, physicsClientId=world.client)
+
+            world.add_pre_step(press)
+            world.step(200)
+            return np.linalg.norm(human.points()[3] - start)
+
+    assert push(10.0) < 0.01  # held
+    assert push(150.0) > 0.10  # pushed away
+
+
+def test_the_brace_stops_a_pushed_arm():
+    with Scene() as world:
+        scenario = get_scenario("user1-elbow")
+        human = SimulatedUser(world, scenario)
+        q = scenario.rest_posture.copy()
+        q[3] = 85.0 * DEG
+        human.reset(q)
+        hand_link = human.segment_link("hand")
+
+        def fold(dt):  # 200 N on the hand towards the shoulder: about 70 N·m on the elbow
+            points = human.points()
+            direction = (points[0] - points[3]) / np.linalg.norm(points[0] - points[3])
+            pb.applyExternalForce(human.arm, hand_link, (200.0 * direction).tolist(), points[3].tolist(),
+                                  pb.WORLD_FRAME, physicsClientId=world.client)
+
+        world.add_pre_step(fold)
+        world.step(400)
+        assert 89.0 * DEG < human.joint_positions()[3] < 93.0 * DEG  # at the brace's 90° stop
+
+
+def test_effort_levels():
+    strength = Strength.for_mass(72.0)
+    np.testing.assert_allclose(strength.max_torque, [39.6, 50.4, 28.8, 36.0])
+    np.testing.assert_allclose(strength.torque_bound("comfortable"), 0.3 * np.array(strength.max_torque))
+    np.testing.assert_allclose(strength.torque_bound("max"), strength.max_torque)
+    np.testing.assert_allclose(strength.torque_bound((1.0, 0.5, 0.5, 0.2)), [39.6, 25.2, 14.4, 7.2])
+    for bad in ("all-out", 0.0, 1.5, (0.5, 0.5)):
+        with pytest.raises(ValueError, match="effort must be"):
+            strength.torque_bound(bad)
+
+
+def test_commands_outside_the_brace_are_refused(scene):
+    human = SimulatedUser(scene, get_scenario("user1-elbow"))
+    with pytest.raises(ValueError, match="outside the joint ranges of user1-elbow"):
+        human.reset(np.array([0.0, 0.5, 0.0, 0.1]))  # elbow straighter than the brace's 30°
+    with pytest.raises(ValueError, match="leaves the joint ranges"):
+        human.follow(JointTrajectory(np.array([0.0, 1.0]), np.array([[0.0, 0.5, 0.0, 0.6], [0.0, 0.5, 0.0, 2.0]])))
+
+
+# ---------------------------------------------------------------------- motion
+def test_minimum_jerk_profile():
+    s, ds, dds = minimum_jerk(np.array([0.0, 0.5, 1.0]))
+    np.testing.assert_allclose(s, [0.0, 0.5, 1.0])
+    np.testing.assert_allclose(ds, [0.0, 1.875, 0.0])
+    np.testing.assert_allclose(dds, [0.0, 0.0, 0.0], atol=1e-12)
+    trajectory = JointTrajectory(np.array([1.0, 3.0]), np.array([np.zeros(4), np.array([0.0, 0.0, 0.0, 1.0])]))
+    q, qdot = trajectory.evaluate(np.array([0.0, 2.0, 3.0, 9.0]))
+    np.testing.assert_allclose(q[:, 3], [0.0, 0.5, 1.0, 1.0])
+    np.testing.assert_allclose(qdot[:, 3], [0.0, 1.875 / 2.0, 0.0, 0.0])
+    assert move_duration(np.array([0.0, 0.0, 0.0, 1.0]), peak_speed=1.875) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("name", MODELING_SCENARIOS)
+def test_random_motion_stays_in_range_and_clear_of_the_body(name):
+    scenario = get_scenario(name)
+    config = RandomMotionConfig()
+    trajectory = random_motion(scenario, 300.0, np.random.default_rng(5), config)
+    t = np.arange(0.0, trajectory.end, 1.0 / 30.0)
+    q, qdot = trajectory.evaluate(t)
+    assert trajectory.end >= 300.0
+    assert np.all(scenario.ranges.contains(q))
+    assert body_clearance(q, scenario.body).min() >= config.clearance - 2e-3  # between the 12 checked samples
+    assert np.abs(qdot).max() <= config.peak_speed[1] + 1e-9
+    low, high = scenario.ranges.low, scenario.ranges.high
+    coverage = (q.max(axis=0) - q.min(axis=0)) / (high - low)
+    assert np.all(coverage > 0.75)  # five minutes of motion cover the allowed range (less what the body blocks)
+
+
+def test_random_motion_is_seeded():
+    scenario = get_scenario("user1-shoulder")
+    a = random_motion(scenario, 30.0, np.random.default_rng(6))
+    b = random_motion(scenario, 30.0, np.random.default_rng(6))
+    c = random_motion(scenario, 30.0, np.random.default_rng(7))
+    np.testing.assert_array_equal(a.times, b.times)
+    np.testing.assert_array_equal(a.positions, b.positions)
+    assert not np.array_equal(a.positions[1], c.positions[1])
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_sudden_moves_respect_the_brace_and_the_body(name):
+    scenario = get_scenario(name)
+    for move in PERTURBATIONS:
+        trajectory = perturbation(scenario, move, start=1.0)
+        q = trajectory.evaluate(np.linspace(0.0, trajectory.end + 1.0, 300))[0]
+        assert np.all(scenario.ranges.contains(q)), move
+        assert body_clearance(q, scenario.body).min() > 0.03, move
+        np.testing.assert_allclose(trajectory.evaluate(0.5)[0], scenario.rest_posture)  # holds until the start
+        final = trajectory.evaluate(trajectory.end + 1.0)[0]
+        expected = scenario.rest_posture if move == "scratch" else perturbation_target(scenario, move)
+        np.testing.assert_allclose(final, expected)  # scratch comes back, the others hold
+    before, after = (arm_postures(q, scenario.body, scenario.placement)
+                     for q in (scenario.rest_posture, perturbation_target(scenario, "move_to_fixed")))
+    assert after[0] - before[0] < -0.15  # V-C: the hand swings towards the robot, into the sleeve's gripper
+    with pytest.raises(ValueError, match="unknown perturbation 'sneeze'"):
+        perturbation(scenario, "sneeze", 0.0)
+
+
+# ---------------------------------------------------------------------- camera
+def test_skeleton_readout_has_the_configured_noise_and_dropouts():
+    config = CameraConfig()
+    truth = np.tile(np.arange(9.0) * 0.1, (60000, 1))
+    readings, valid = skeleton_readout(truth, np.random.default_rng(8), config)
+    error = readings[valid] - truth[valid]
+    np.testing.assert_allclose(error.std(axis=0), config.noise_std, rtol=0.05)
+    assert np.abs(error.mean(axis=0)).max() < 0.002
+    e = readings[:, 0] - truth[:, 0]
+    both = valid[1:] & valid[:-1]
+    assert np.corrcoef(e[:-1][both], e[1:][both])[0, 1] == pytest.approx(config.noise_correlation, abs=0.03)
+    lost = 1.0 - valid.mean()
+    assert 0.02 < lost < 0.06  # about 1 % of frames start a dropout of 4 frames on average
+    assert np.all(np.isnan(readings[~valid]))
+    again, _ = skeleton_readout(truth, np.random.default_rng(8), config)
+    np.testing.assert_array_equal(readings, again)
+
+
+def test_live_camera_reads_the_user(scene):
+    human = SimulatedUser(scene, get_scenario("user2-elbow"))
+    camera = SkeletonCamera(human, np.random.default_rng(9), CameraConfig(dropout_probability=0.05))
+    frames = [camera.read() for _ in range(600)]
+    kept = np.array([f for f in frames if f is not None])
+    assert 0.6 * 600 < len(kept) < 600
+    np.testing.assert_allclose(kept.mean(axis=0), human.posture(), atol=0.01)
+    assert 0.01 < np.std(kept[:, 0]) < 0.02
+
+
+# ---------------------------------------------------------------- reachability
+@pytest.fixture(scope="module")
+def robot():
+    with Scene() as world:
+        yield Baxter(world)
+
+
+def _remove(human):
+    for body in (human.torso, human.arm):
+        pb.removeBody(body, physicsClientId=human.client)
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_baxter_can_follow_the_whole_dressing_path(robot, name):
+    """Hand → elbow → shoulder every 2 cm, sleeve 12 cm ahead of the gripper, orientation fixed, 0.1 rad from limits."""
+    human = SimulatedUser(robot.scene, get_scenario(name))
+    try:
+        path = dressing_path(human.posture(), spacing=0.02)
+        assert np.linalg.norm(np.diff(path, axis=0), axis=1).max() <= 0.02 + 1e-12
+        result = check_dressing_path(robot, human)
+        assert result.reached, f"{name}: reached {result.fraction:.0%} of the path"
+        assert result.position_error < 1e-3 and result.orientation_error < 2e-3
+        assert result.joint_margin >= 0.1 - 1e-9
+        assert result.largest_joint_step < 0.25
+        assert result.clearance >= 0.01  # the robot never touches the user's body or arm
+        lower, upper = robot.joint_limits("right")
+        for q, point in zip(result.joint_positions[::7], path[::7]):
+            assert np.all(q >= lower + 0.1 - 1e-9) and np.all(q <= upper - 0.1 + 1e-9)
+            robot.reset_arm("right", q)
+            position, orientation = robot.task_pose("right", SLEEVE_OFFSET)
+            np.testing.assert_allclose(position, point, atol=1e-3)
+            np.testing.assert_allclose(quat_to_matrix(orientation), quat_to_matrix(DRESSING_ORIENTATION), atol=3e-3)
+    finally:
+        _remove(human)
+
+
+def test_the_default_place_has_room_to_spare(robot):
+    """The dressing paths stay reachable with the user moved 5 cm along x or y."""
+    default = Placement()
+    for dx, dy in ((0.05, 0.0), (-0.05, 0.0), (0.0, 0.05), (0.0, -0.05)):
+        placement = Placement(default.x + dx, default.y + dy, default.yaw)
+        for name in ("user1-healthy", "user1-shoulder", "user2-elbow"):
+            human = SimulatedUser(robot.scene, replace(get_scenario(name), placement=placement))
+            try:
+                assert check_dressing_path(robot, human).reached, (name, dx, dy)
+            finally:
+                _remove(human)
