@@ -172,6 +172,7 @@ class Baxter:
         self._reference = {arm: np.zeros(7) for arm in ARMS}
         self._motor_force: dict[str, list[float]] = {}
         self._commands_since_force_update = {arm: 0 for arm in ARMS}
+        self._holding_still: set[str] = set()
         for arm in ARMS:
             self.reset_arm(arm, NEUTRAL_POSTURE[arm])
         self._hold_other_joints()
@@ -400,11 +401,14 @@ class Baxter:
         if self._commands_since_force_update[arm] >= every:
             self._motor_force[arm] = (self._effort[arm] + np.abs(self.gravity_torques(arm))).tolist()
             self._commands_since_force_update[arm] = 0
+            self._holding_still.discard(arm)
 
     def _joint_control(self, dt: float) -> None:
         a_max = self.config.max_joint_acceleration
         for arm in ARMS:
             previous = self._setpoint[arm]
+            if arm in self._holding_still and not self._command[arm].any():
+                continue
             if a_max is None:
                 new = self._command[arm]
             else:
@@ -418,6 +422,10 @@ class Baxter:
                 positionGains=[self.config.position_gain] * 7, velocityGains=[1.0] * 7,
                 forces=self._motor_force[arm], physicsClientId=self.client,
             )
+            if not new.any() and not previous.any():
+                self._holding_still.add(arm)
+            else:
+                self._holding_still.discard(arm)
 
     def _hold_other_joints(self) -> None:
         arm_joints = {j for js in self._arm_joints.values() for j in js}

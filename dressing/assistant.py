@@ -1,0 +1,285 @@
+"""The dressing sequence of Section IV-A as a small state machine.
+
+One :meth:`DressingAssistant.tick` per control tick. The assistant sees the
+robot only through :class:`dressing.interface.RobotArm` and the user only
+through the camera skeleton given to :meth:`DressingAssistant.initialise`;
+it never imports the simulation, so it cannot read the simulated arm's pose.
+
+Sequence (right arm dresses, left arm holds the garment's other side)::
+
+    reach_hand ──► forearm ──► upper_arm ──► done
+     (sleeve to    (to the      (to the       (left arm moves the
+      the hand)     elbow)       shoulder)     garment to the user's left)
+
+In every moving phase eq 1 runs: the deadbanded force estimate of eq 2 is
+yielded to as the high-priority task (eq 3), the waypoint as the
+low-priority task in its null space (eq 4). A push lasts while the
+deadbanded force is non-zero; when it has been zero for ``push_end_ticks``
+the robot stops for ``stop_ticks`` ("stops the current execution") and then
+re-targets:
+
+* ``proposed``: the trajectory updater of eqs 7, 8 picks ŷ*, the densest
+  latent posture near the gripper; its elbow (forearm phase) or shoulder
+  (upper-arm phase) becomes the target, and ŷ* replaces the believed posture;
+* ``no_online_update``: back to the initial elbow / shoulder waypoint;
+* ``no_high_priority``: the force is ignored (position control only), so
+  there is no yielding and no re-targeting.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+
+from dressing.control import ControllerConfig, HierarchicalController
+from dressing.force import ForceEstimator, ForceEstimatorConfig, ForceReading, ForceStatus, model_torques
+from dressing.interface import RobotArm
+from dressing.trajectory import TrajectoryUpdater, initial_waypoints
+
+Method = Literal["proposed", "no_high_priority", "no_online_update"]
+METHODS: tuple[Method, ...] = ("proposed", "no_high_priority", "no_online_update")
+Phase = Literal["reach_hand", "forearm", "upper_arm", "done"]
+
+
+@dataclass(frozen=True)
+class AssistantConfig:
+    """Parameters of the dressing sequence. All values ours (the paper gives none).
+
+    Attributes
+    ----------
+    method : {"proposed", "no_high_priority", "no_online_update"}
+        The three methods of Section V-C.
+    sleeve_offset : tuple of 3 floats
+        The controller's task point, the centre of the sleeve opening, in the
+        gripper frame, m.
+    reach_tolerance : float
+        The sleeve centre counts as at a waypoint within this distance, m.
+    shoulder_standoff : float
+        The upper-arm target stops this far short of the shoulder along the
+        upper arm, m (the opening cannot pass the torso).
+    push_end_ticks : int
+        Consecutive ticks of zero deadbanded force that end a push.
+    stop_ticks : int
+        Ticks the robot stands still after a push before re-targeting.
+    left_hold_offset : tuple of 3 floats
+        Where the left gripper holds the garment, relative to the user's right
+        shoulder (skeleton), m, base frame.
+    left_release_offset : tuple of 3 floats
+        Where it takes the garment after the right arm is dressed (the user's
+        left side), relative to the right shoulder, m, base frame.
+    left_arm_every : int
+        The left arm's command is renewed every this many ticks (its slow
+        cooperative motion does not need the full rate).
+    controller : ControllerConfig
+        Eq 1/3/4 parameters (``high_priority`` is set from ``method``).
+    force : ForceEstimatorConfig
+        Eq 2 parameters.
+    """
+
+    method: Method = "proposed"
+    sleeve_offset: tuple[float, float, float] = (0.0, 0.0, 0.12)
+    reach_tolerance: float = 0.02
+    shoulder_standoff: float = 0.06
+    push_end_ticks: int = 10
+    stop_ticks: int = 20
+    left_hold_offset: tuple[float, float, float] = (0.05, 0.0, 0.25)
+    left_release_offset: tuple[float, float, float] = (0.05, 0.45, 0.25)
+    left_arm_every: int = 5
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    force: ForceEstimatorConfig = field(default_factory=ForceEstimatorConfig)
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        if self.push_end_ticks < 1 or self.stop_ticks < 0:
+            raise ValueError("push_end_ticks must be >= 1 and stop_ticks >= 0")
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened during dressing, at ``time`` s: ``kind`` and a detail."""
+
+    time: float
+    kind: str
+    detail: dict
+
+
+@dataclass(frozen=True)
+class TickRecord:
+    """What one tick read and decided.
+
+    Attributes
+    ----------
+    force : ForceReading
+        Eq 2: raw, smoothed and deadbanded force on the sleeve, N, base frame.
+    sleeve_position : ndarray, shape (3,)
+        Task point (sleeve centre), m, base frame.
+    gripper_position : ndarray, shape (3,)
+        Gripper endpoint, m, base frame.
+    target : ndarray, shape (3,)
+        Current waypoint of the sleeve centre, m.
+    phase : str
+    pushed : bool
+        A push is in progress.
+    qdot : ndarray, shape (7,)
+        Right-arm joint velocities commanded, rad/s.
+    """
+
+    force: ForceReading
+    sleeve_position: np.ndarray
+    gripper_position: np.ndarray
+    target: np.ndarray
+    phase: Phase
+    pushed: bool
+    qdot: np.ndarray
+
+
+class DressingAssistant:
+    """Dress the user's right arm with Baxter's right gripper (Section IV-A).
+
+    Parameters
+    ----------
+    robot : RobotArm
+        The robot; the right arm dresses, the left arm holds the garment.
+    updater : TrajectoryUpdater or None
+        The user model's trajectory updater (eqs 7, 8); needed for
+        ``method="proposed"``.
+    config : AssistantConfig, optional
+    """
+
+    def __init__(self, robot: RobotArm, updater: TrajectoryUpdater | None = None,
+                 config: AssistantConfig | None = None):
+        self.config = cfg = config or AssistantConfig()
+        if cfg.method == "proposed" and updater is None:
+            raise ValueError("method 'proposed' needs a TrajectoryUpdater (the user model)")
+        self.robot, self.updater = robot, updater
+        self.controller = HierarchicalController(
+            replace(cfg.controller, high_priority=cfg.method != "no_high_priority"))
+        self.left_controller = HierarchicalController(replace(cfg.controller, high_priority=False))
+        self.estimator = ForceEstimator(cfg.force)
+        self.offset = np.asarray(cfg.sleeve_offset, float)
+        self.dt = 1.0 / cfg.force.rate_hz
+        self.time = 0.0
+        self.phase: Phase = "reach_hand"
+        self.events: list[Event] = []
+        self._initialised = False
+
+    # ------------------------------------------------------------- set-up
+    def initialise(self, skeleton: np.ndarray) -> None:
+        """Take the camera's skeleton: the only time the arm is observed.
+
+        Parameters
+        ----------
+        skeleton : ndarray, shape (9,)
+            Hand, elbow and shoulder positions from the camera, m, base frame.
+        """
+        self.waypoints = initial_waypoints(skeleton)
+        self.believed = self.waypoints.copy()
+        _, self.orientation = self.robot.task_pose("right", self.offset)
+        _, self.left_orientation = self.robot.task_pose("left")
+        shoulder = self.waypoints[2]
+        self.left_targets = (shoulder + np.asarray(self.config.left_hold_offset),
+                             shoulder + np.asarray(self.config.left_release_offset))
+        self.estimator.reset()
+        self.estimator.tare()  # the robot stands still until the garment's weight is tared
+        self.phase = "reach_hand"
+        self.pushed = False
+        self._quiet, self._stopping, self._ticks = 0, 0, 0
+        self._initialised = True
+        self._event("initialise", skeleton=np.asarray(skeleton, float).tolist())
+
+    def target(self) -> np.ndarray:
+        """The sleeve centre's current waypoint, m, base frame, shape (3,)."""
+        hand, elbow, shoulder = self.believed
+        if self.phase == "reach_hand":
+            return hand
+        if self.phase == "forearm":
+            return elbow
+        direction = elbow - shoulder
+        return shoulder + self.config.shoulder_standoff * direction / np.linalg.norm(direction)
+
+    # --------------------------------------------------------------- tick
+    def tick(self) -> TickRecord:
+        """Read the robot, run the sequence one control tick, command both arms."""
+        if not self._initialised:
+            raise RuntimeError("call initialise(skeleton) before tick()")
+        robot, cfg = self.robot, self.config
+        J = robot.jacobian("right", self.offset)
+        tau_model = model_torques(robot, "right", cfg.force.model, *robot.commanded_motion("right"))
+        reading = self.estimator.update(robot.joint_torques("right"), tau_model, J)
+        position, orientation = robot.task_pose("right", self.offset)
+        gripper = robot.task_pose("right")[0]
+        self._track_push(reading)
+
+        if self.phase != "done" and np.linalg.norm(position - self.target()) < cfg.reach_tolerance:
+            self._stopping = 0
+            self._advance()
+        if not reading.valid:
+            qdot = np.zeros(7)
+            self._event("force_invalid", status=str(reading.status))
+        elif self.phase == "done" or self._stopping or reading.status == ForceStatus.TARING:
+            qdot = np.zeros(7)
+            if self._stopping:
+                self._stopping -= 1
+                if not self._stopping:
+                    self._retarget(position)
+        else:
+            qdot = self.controller.step(reading.deadbanded, J, position, orientation, self.target(),
+                                        self.orientation)
+            if self.controller.last_info.status not in ("ok", "lp_scaled", "hp_saturated"):
+                self._event("controller", status=self.controller.last_info.status)
+        robot.command_velocities("right", qdot)
+        if self._ticks % cfg.left_arm_every == 0:
+            self._left_arm()
+        self._ticks += 1
+        record = TickRecord(reading, position, gripper, self.target().copy(), self.phase, self.pushed, qdot)
+        self.time += self.dt
+        return record
+
+    def _track_push(self, reading: ForceReading) -> None:
+        if reading.deadbanded.any():
+            self._quiet = 0
+            if not self.pushed:
+                self.pushed = True
+                self._stopping = 0
+                self._event("push_start", force=reading.smoothed.tolist())
+        elif self.pushed:
+            self._quiet += 1
+            if self._quiet >= self.config.push_end_ticks:
+                self.pushed = False
+                self._event("push_end")
+                if self.config.method != "no_high_priority" and self.phase != "done":
+                    self._stopping = max(1, self.config.stop_ticks)
+
+    def _retarget(self, sleeve_position: np.ndarray) -> None:
+        if self.phase == "reach_hand":
+            return
+        if self.config.method == "no_online_update":
+            self.believed = self.waypoints.copy()
+            self._event("retarget", method="initial_waypoint", target=self.target().tolist())
+            return
+        phase = "forearm" if self.phase == "forearm" else "upper_arm"
+        choice = self.updater.select(sleeve_position, phase)
+        if choice.hold:
+            self._event("retarget_failed", status=choice.status, target=self.target().tolist())
+            return
+        self.believed = choice.posture.reshape(3, 3)
+        self._event("retarget", method="latent_density", status=choice.status, target=self.target().tolist(),
+                    density=choice.density, distance=choice.distance)
+
+    def _advance(self) -> None:
+        following = {"reach_hand": "forearm", "forearm": "upper_arm", "upper_arm": "done"}[self.phase]
+        self._event("phase", phase=following)
+        self.phase = following
+
+    def _left_arm(self) -> None:
+        target = self.left_targets[1] if self.phase == "done" else self.left_targets[0]
+        position, orientation = self.robot.task_pose("left")
+        qdot = self.left_controller.step(np.zeros(3), self.robot.jacobian("left"), position, orientation, target,
+                                         self.left_orientation)
+        self.robot.command_velocities("left", qdot)
+
+    def _event(self, kind: str, **detail) -> None:
+        self.events.append(Event(round(self.time, 6), kind, detail))

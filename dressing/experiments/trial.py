@@ -1,0 +1,339 @@
+"""One dressing trial on the simulated user (Sections IV-A, V-C, V-D).
+
+:func:`run_trial` builds the world (Baxter with torque-sensor noise, the
+simulated user of a scenario, the sleeve opening on the right gripper),
+initialises the assistant from the camera's skeleton, runs the dressing at the
+100 Hz control rate and records what the paper plots: the force estimated
+from the joint torques (with and without the deadband), the true contact force
+between robot/garment and arm (from the physics, for validation), the gripper
+position, the phase, the targets chosen and the events. The true arm pose is
+read here for the evaluation only; the assistant never sees it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from dressing.assistant import METHODS, AssistantConfig, DressingAssistant
+from dressing.sim.baxter import Baxter, BaxterConfig, SEA_TORQUE_NOISE_STD
+from dressing.sim.garment import Sleeve, SleeveConfig, contact_force_on, sleeve_placement
+from dressing.sim.human import (
+    DRESSING_ORIENTATION,
+    PERTURBATIONS,
+    SLEEVE_OFFSET,
+    CameraConfig,
+    SimulatedUser,
+    SkeletonCamera,
+    follow_path,
+    get_scenario,
+)
+from dressing.sim.scene import Scene, SceneConfig
+from dressing.trajectory import TrajectoryConfig, TrajectoryUpdater
+from dressing.user_model import LatentUserModel
+
+DATA = Path(__file__).resolve().parents[2] / "data"
+FORCE_THRESHOLD = 4.0
+"""The paper's 4 N: the force samples the metrics of Fig 6 count, N."""
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """How a trial is run. All values ours.
+
+    Attributes
+    ----------
+    time_limit : float
+        Simulated seconds after which an unfinished trial fails.
+    scene : SceneConfig
+        The world (physics step).
+    substeps : int
+        Physics steps per control tick (200 Hz physics, 100 Hz control).
+    camera_frames : int
+        Skeleton frames averaged at initialisation (30 Hz camera).
+    approach_distance : float
+        The sleeve starts this far beyond the hand point, along the forearm
+        seen by the camera, m: over the fingers. Where Baxter cannot put it
+        there at the dressing orientation (the hand is held across the robot's
+        front, near the edge of its reach), it starts on the hand point.
+    perturbation_delay : float
+        The sudden move starts this long after the sleeve passes the hand, s.
+    settle_time : float
+        Simulated seconds the world settles before the assistant starts, s.
+    finish_time : float
+        Simulated seconds the trial goes on after the arm is dressed (the left
+        arm takes the garment to the user's left side), s.
+    torque_noise : bool
+        Simulated torque-sensor noise on (:data:`SEA_TORQUE_NOISE_STD`).
+    holding_effort : float
+        Share of the user's strength (beyond gravity) with which the arm holds
+        its posture while being dressed: relaxed, letting the garment guide it
+        (0.01: a push of a few newtons moves the arm). The sudden move itself
+        uses the "comfortable" effort (0.3).
+    sleeve : SleeveConfig
+    trajectory : TrajectoryConfig
+        Eq 8's bounds. The assistant measures d from the sleeve centre (its
+        task point), through which the arm passes: the arm's axis lies within
+        the opening's radius less the arm's radius of it, so dr = 0 and
+        dl = 0.05 m (ours; the paper measures d from a gripper touching the
+        arm, hence its dr = arm radius).
+    assistant : AssistantConfig
+        ``method`` is set by :func:`run_trial`.
+    """
+
+    time_limit: float = 60.0
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    substeps: int = 2
+    camera_frames: int = 15
+    approach_distance: float = 0.05
+    perturbation_delay: float = 0.8
+    settle_time: float = 0.3
+    finish_time: float = 0.5
+    torque_noise: bool = True
+    holding_effort: float = 0.01
+    sleeve: SleeveConfig = field(default_factory=lambda: SleeveConfig(offset=tuple(SLEEVE_OFFSET)))
+    trajectory: TrajectoryConfig = field(default_factory=lambda: TrajectoryConfig(
+        arm_radius=0.0, distance_bound=0.05, distance_bound_step=0.025, distance_bound_max=0.15))
+    assistant: AssistantConfig = field(default_factory=lambda: AssistantConfig(sleeve_offset=tuple(SLEEVE_OFFSET)))
+
+
+@dataclass
+class TrialResult:
+    """What one trial recorded, at the control rate (T ticks).
+
+    Attributes
+    ----------
+    scenario, method, perturbation : str
+    seed : int
+    time : ndarray, shape (T,)
+        s from the start of dressing.
+    force_raw, force_smoothed, force_deadbanded : ndarray, shape (T, 3)
+        Eq 2 estimates on the sleeve, N, base frame (``force_smoothed`` is
+        the Kalman output before the deadband).
+    contact_force : ndarray, shape (T, 3)
+        True force of the user's arm on the robot and the sleeve, from the
+        physics, N (validation only).
+    gripper, sleeve : ndarray, shape (T, 3)
+        Gripper endpoint and sleeve centre, m, base frame.
+    phase : list of str, length T
+    events : list of dict
+        ``{"time", "kind", "detail"}``, from the assistant and the trial.
+    success : bool
+        The sleeve is at the shoulder with the arm through it at the end.
+    failure : str or None
+        Why the trial failed.
+    duration : float
+        Dressing time, s (first move to dressed, or to the failure).
+    skeleton : ndarray, shape (9,)
+        What the camera reported at initialisation.
+    final_posture : ndarray, shape (9,)
+        The true arm posture at the end.
+    """
+
+    scenario: str
+    method: str
+    perturbation: str | None
+    seed: int
+    time: np.ndarray
+    force_raw: np.ndarray
+    force_smoothed: np.ndarray
+    force_deadbanded: np.ndarray
+    contact_force: np.ndarray
+    gripper: np.ndarray
+    sleeve: np.ndarray
+    phase: list
+    events: list
+    success: bool
+    failure: str | None
+    duration: float
+    skeleton: np.ndarray
+    final_posture: np.ndarray
+
+    def dressing_window(self) -> np.ndarray:
+        """Ticks from the first move off the hand to the end of dressing (Fig 5's window), bool (T,)."""
+        phase = np.asarray(self.phase)
+        return (phase == "forearm") | (phase == "upper_arm")
+
+    def force_magnitude(self) -> np.ndarray:
+        """|h_ext| without the deadband (smoothed), N, shape (T,): the force Figs 5 and 6 plot."""
+        return np.linalg.norm(self.force_smoothed, axis=1)
+
+    def metrics(self) -> dict:
+        """Fig 6's metrics over the dressing window: mean force above 4 N (N) and time steps above it."""
+        force = self.force_magnitude()[self.dressing_window()]
+        above = force[force > FORCE_THRESHOLD]
+        return {
+            "mean_force_above_4n": float(above.mean()) if above.size else 0.0,
+            "steps_above_4n": int(above.size),
+            "peak_force_n": float(force.max()) if force.size else 0.0,
+            "accumulated_force_ns": float(force.sum() * (self.time[1] - self.time[0])) if force.size > 1 else 0.0,
+        }
+
+    def force_tracking_rmse(self) -> float:
+        """RMSE of the smoothed estimate against the true contact force over the dressing window, N."""
+        window = self.dressing_window()
+        error = self.force_smoothed[window] - self.contact_force[window]
+        return float(np.sqrt(np.mean(np.sum(error**2, axis=1)))) if window.any() else 0.0
+
+    def to_json(self) -> dict:
+        """A JSON-ready dict (arrays as lists)."""
+        out = asdict(self)
+        for key, value in out.items():
+            if isinstance(value, np.ndarray):
+                out[key] = value.tolist()
+        out["metrics"] = self.metrics()
+        return out
+
+    @classmethod
+    def from_json(cls, data: dict) -> TrialResult:
+        """Rebuild from :meth:`to_json` output."""
+        fields = {k: v for k, v in data.items() if k != "metrics"}
+        for key in ("time", "force_raw", "force_smoothed", "force_deadbanded", "contact_force", "gripper",
+                    "sleeve", "skeleton", "final_posture"):
+            fields[key] = np.asarray(fields[key], float)
+        return cls(**fields)
+
+    def save(self, path: Path) -> None:
+        """Write as JSON, atomically."""
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(json.dumps(self.to_json()))
+        tmp.replace(path)
+
+
+def default_model_path(scenario: str) -> Path:
+    """The fitted user model of ``scenario`` in ``data/models``."""
+    return DATA / "models" / f"{scenario}.npz"
+
+
+def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
+              config: TrialConfig | None = None, model: LatentUserModel | None = None) -> TrialResult:
+    """Dress the simulated user once.
+
+    Parameters
+    ----------
+    scenario : str
+        A scenario of :mod:`dressing.sim.human` (e.g. ``"user1-shoulder"``).
+    method : {"proposed", "no_high_priority", "no_online_update"}
+    perturbation : str or None
+        A sudden move of :data:`dressing.sim.human.PERTURBATIONS`, or None.
+    seed : int
+        Seeds the torque noise and the camera; the same seed gives the same trial.
+    config : TrialConfig, optional
+    model : LatentUserModel, optional
+        The user model for ``method="proposed"``; by default the scenario's
+        fitted model in ``data/models``.
+
+    Returns
+    -------
+    TrialResult
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if perturbation is not None and perturbation not in PERTURBATIONS:
+        raise ValueError(f"perturbation must be one of {PERTURBATIONS} or None, got {perturbation!r}")
+    config = config or TrialConfig()
+    spec = get_scenario(scenario)
+    updater = None
+    if method == "proposed":
+        model = model if model is not None else LatentUserModel.load(default_model_path(scenario))
+        updater = TrajectoryUpdater.from_user_model(model, config.trajectory)
+    rng = np.random.default_rng(seed)
+    with Scene(config.scene) as scene:
+        robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD if config.torque_noise else 0.0,
+                                           seed=int(rng.integers(2**31))))
+        user = SimulatedUser(scene, spec)
+        user.hold(effort=config.holding_effort)
+        camera = SkeletonCamera(user, np.random.default_rng(int(rng.integers(2**31))), CameraConfig())
+        frames = [f for f in (camera.read() for _ in range(config.camera_frames)) if f is not None]
+        skeleton = np.mean(frames, axis=0)
+        hand, elbow = skeleton[:3], skeleton[3:6]
+        result = _Recorder(scenario, method, perturbation, seed, skeleton)
+        for distance in (config.approach_distance, 0.0):
+            approach = hand + distance * (hand - elbow) / np.linalg.norm(hand - elbow)
+            start = follow_path(robot, approach[None, :], DRESSING_ORIENTATION, SLEEVE_OFFSET,
+                                obstacles=(user.torso, user.arm))
+            if start.reached:
+                break
+        else:
+            return result.finish(user, None, "no robot configuration puts the sleeve on the hand")
+        robot.reset_arm("right", start.joint_positions[0])
+        sleeve = Sleeve(robot, config.sleeve)
+        scene.step(int(round(config.settle_time / scene.time_step)))
+        assistant = DressingAssistant(robot, updater, replace(config.assistant, method=method))
+        assistant.initialise(skeleton)
+        perturb_at, relax_at = None, np.inf
+        ticks = int(round(config.time_limit / (config.substeps * scene.time_step)))
+        finish_ticks = int(round(config.finish_time / (config.substeps * scene.time_step)))
+        for _ in range(ticks):
+            record = assistant.tick()
+            scene.step(config.substeps)
+            contact = (contact_force_on(sleeve.body, user.arm, scene.client)
+                       + contact_force_on(robot.body, user.arm, scene.client))
+            result.log(assistant.time, record, contact)
+            if perturbation is not None and perturb_at is None and record.phase == "forearm":
+                perturb_at = scene.time + config.perturbation_delay
+            if perturb_at is not None and scene.time >= perturb_at:
+                relax_at = user.perturb(perturbation).end
+                result.event(assistant.time, "perturbation", name=perturbation)
+                perturb_at = np.inf
+            if scene.time >= relax_at:
+                user.follow(user.trajectory, effort=config.holding_effort)
+                relax_at = np.inf
+            if assistant.phase == "done":
+                finish_ticks -= 1
+                if finish_ticks <= 0:
+                    break
+        result.events_from(assistant.events)
+        if assistant.phase != "done":
+            return result.finish(user, sleeve, f"time limit {config.time_limit:.0f} s reached in phase "
+                                               f"{assistant.phase}")
+        return result.finish(user, sleeve, None)
+
+
+class _Recorder:
+    """Collects a trial's traces and builds its :class:`TrialResult`."""
+
+    def __init__(self, scenario, method, perturbation, seed, skeleton):
+        self.head = dict(scenario=scenario, method=method, perturbation=perturbation, seed=seed,
+                         skeleton=np.asarray(skeleton, float))
+        self.rows = {k: [] for k in ("time", "force_raw", "force_smoothed", "force_deadbanded", "contact_force",
+                                     "gripper", "sleeve", "phase")}
+        self.events: list[dict] = []
+
+    def log(self, time, record, contact) -> None:
+        for key, value in (("time", time), ("force_raw", record.force.raw), ("force_smoothed", record.force.smoothed),
+                           ("force_deadbanded", record.force.deadbanded), ("contact_force", contact),
+                           ("gripper", record.gripper_position), ("sleeve", record.sleeve_position),
+                           ("phase", record.phase)):
+            self.rows[key].append(value)
+
+    def event(self, time, kind, **detail) -> None:
+        self.events.append({"time": round(float(time), 6), "kind": kind, "detail": detail})
+
+    def events_from(self, events) -> None:
+        self.events = sorted(self.events + [{"time": e.time, "kind": e.kind, "detail": e.detail} for e in events],
+                             key=lambda e: e["time"])
+
+    def finish(self, user, sleeve, failure) -> TrialResult:
+        posture = user.posture()
+        success = False
+        if sleeve is not None and failure is None:
+            center, _ = sleeve.center_and_axis()
+            placement = sleeve_placement(center, posture, sleeve.config.inner_radius)
+            success = placement.at_shoulder
+            if not success:
+                failure = (f"not dressed: sleeve {placement.arc_length:.2f} m along the arm, "
+                           f"{placement.distance:.3f} m off its axis")
+        arrays = {k: np.asarray(v, float) if k != "phase" else list(v) for k, v in self.rows.items()}
+        if not arrays["time"].size:
+            arrays = {k: (np.zeros((0, 3)) if k not in ("time", "phase") else (np.zeros(0) if k == "time" else []))
+                      for k in arrays}
+        phase = np.asarray(arrays["phase"])
+        moving = np.flatnonzero((phase == "forearm") | (phase == "upper_arm"))
+        duration = float(arrays["time"][moving[-1]] - arrays["time"][moving[0]]) if moving.size else 0.0
+        return TrialResult(**self.head, **arrays, events=self.events, success=success, failure=failure,
+                           duration=duration, final_posture=posture)

@@ -1,0 +1,222 @@
+"""The sleeve opening held by Baxter's right gripper (Section IV-A).
+
+The armhole of the sleeveless jacket is a rigid ring of capsules fixed to the
+gripper with a pybullet fixed constraint, so that every contact between the
+ring and the user's arm reaches the robot's joint torques through the physics
+(and eq 2 sees it); nothing injects a force by hand. The gripper holds the
+ring by its edge: its centre sits at :attr:`SleeveConfig.offset` from the
+gripper endpoint, which is the controller's task point.
+
+The "where is the sleeve on the arm" tests at the bottom use the true arm pose:
+they are for the evaluation only, never for the controller.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as pb
+
+from dressing.sim.baxter import Baxter, quat_to_matrix
+
+
+@dataclass(frozen=True)
+class SleeveConfig:
+    """Geometry of the sleeve opening. All values ours (the paper's jacket is not measured).
+
+    Attributes
+    ----------
+    inner_radius : float
+        Radius of the opening, m, to the inner surface of the ring: 0.10 m, a
+        loose armhole (circumference 0.63 m) around an arm of radius ≤ 0.05 m.
+    thickness : float
+        Diameter of the ring's tube, m.
+    segments : int
+        Capsules the ring is made of.
+    mass : float
+        Mass of the ring, kg: the part of the jacket's weight the gripper
+        carries (read by eq 2 and removed by taring).
+    offset : tuple of 3 floats
+        Centre of the opening in the gripper frame, m: the task point.
+    axis : tuple of 3 floats
+        Axis of the opening (the direction the arm passes through) in the
+        gripper frame, unit vector.
+    friction : float
+        Coulomb friction coefficient of the ring: low, 0.05, since cloth
+        slides over skin under the light loads of dressing, where a rigid
+        ring with pybullet's default 0.5 drags along the arm.
+    """
+
+    inner_radius: float = 0.10
+    thickness: float = 0.02
+    segments: int = 12
+    mass: float = 0.2
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.12)
+    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    friction: float = 0.05
+
+    def __post_init__(self):
+        if not (self.inner_radius > 0 and self.thickness > 0 and self.mass > 0):
+            raise ValueError("inner_radius, thickness and mass must be > 0")
+        if self.segments < 6:
+            raise ValueError(f"segments must be >= 6, got {self.segments}")
+        if not np.isclose(np.linalg.norm(self.axis), 1.0):
+            raise ValueError(f"axis must be a unit vector, got {self.axis}")
+
+
+class Sleeve:
+    """The sleeve opening as a ring of capsules fixed to a Baxter gripper.
+
+    Parameters
+    ----------
+    robot : Baxter
+    config : SleeveConfig, optional
+    arm : {"right", "left"}
+
+    Attributes
+    ----------
+    body : int
+        pybullet body id of the ring.
+    """
+
+    def __init__(self, robot: Baxter, config: SleeveConfig | None = None, arm: str = "right"):
+        self.robot, self.arm = robot, arm
+        self.config = cfg = config or SleeveConfig()
+        c = robot.client
+        axis = np.asarray(cfg.axis, float)
+        u = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
+        u /= np.linalg.norm(u)
+        v = np.cross(axis, u)
+        radius = cfg.inner_radius + cfg.thickness / 2
+        length = 2 * radius * np.tan(np.pi / cfg.segments)
+        positions, orientations = [], []
+        for k in range(cfg.segments):
+            phi = 2 * np.pi * k / cfg.segments
+            radial = np.cos(phi) * u + np.sin(phi) * v
+            tangent = np.cross(axis, radial)
+            positions.append((radius * radial).tolist())
+            orientations.append(_quat_from_z_to(tangent))
+        n = cfg.segments
+        shape = pb.createCollisionShapeArray([pb.GEOM_CAPSULE] * n, radii=[cfg.thickness / 2] * n,
+                                             lengths=[length] * n, collisionFramePositions=positions,
+                                             collisionFrameOrientations=orientations, physicsClientId=c)
+        visual = pb.createVisualShapeArray([pb.GEOM_CAPSULE] * n, radii=[cfg.thickness / 2] * n,
+                                           lengths=[length] * n, visualFramePositions=positions,
+                                           visualFrameOrientations=orientations,
+                                           rgbaColors=[[0.15, 0.35, 0.8, 1.0]] * n, physicsClientId=c)
+        start, orientation = robot.task_pose(arm, np.asarray(cfg.offset))
+        self.body = pb.createMultiBody(cfg.mass, shape, visual, start.tolist(), orientation.tolist(),
+                                       physicsClientId=c)
+        link, parent_pos, parent_rot = robot.attachment_frame(arm, np.asarray(cfg.offset))
+        self.constraint = pb.createConstraint(robot.body, link, self.body, -1, pb.JOINT_FIXED, [0, 0, 0],
+                                              parent_pos.tolist(), [0, 0, 0], parent_rot.tolist(),
+                                              physicsClientId=c)
+        pb.changeConstraint(self.constraint, maxForce=1e4, physicsClientId=c)
+        pb.changeDynamics(self.body, -1, lateralFriction=cfg.friction, physicsClientId=c)
+        for j in range(-1, pb.getNumJoints(robot.body, physicsClientId=c)):
+            pb.setCollisionFilterPair(robot.body, self.body, j, -1, 0, physicsClientId=c)
+
+    @property
+    def offset(self) -> np.ndarray:
+        """Centre of the opening in the gripper frame, m, shape (3,)."""
+        return np.asarray(self.config.offset, float)
+
+    def center_and_axis(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centre (3,) m and axis (3,) unit of the opening, base frame, from the gripper pose."""
+        position, orientation = self.robot.task_pose(self.arm, self.offset)
+        return position, quat_to_matrix(orientation) @ np.asarray(self.config.axis, float)
+
+    def contact_force(self, body: int) -> np.ndarray:
+        """Total contact force (3,) N, base frame, that ``body`` applies on the ring in the last step."""
+        return contact_force_on(self.body, body, self.robot.client)
+
+
+def contact_force_on(body_a: int, body_b: int, client: int) -> np.ndarray:
+    """Total normal contact force (3,) N that ``body_b`` applies on ``body_a`` in the last physics step.
+
+    pybullet's contact normal points from B to A, so the force on A is
+    ``Σ normalForce · normal``. Friction is not included.
+    """
+    total = np.zeros(3)
+    for point in pb.getContactPoints(body_a, body_b, physicsClientId=client):
+        total += point[9] * np.asarray(point[7])
+    return total
+
+
+def _quat_from_z_to(direction: np.ndarray) -> list[float]:
+    """Quaternion xyzw rotating the z axis onto ``direction`` (pybullet capsules lie along z)."""
+    d = direction / np.linalg.norm(direction)
+    axis = np.cross([0.0, 0.0, 1.0], d)
+    s, c = np.linalg.norm(axis), d[2]
+    if s < 1e-12:
+        return [0.0, 0.0, 0.0, 1.0] if c > 0 else [1.0, 0.0, 0.0, 0.0]
+    half = np.arctan2(s, c) / 2
+    return (*(np.sin(half) * axis / s), np.cos(half))
+
+
+@dataclass(frozen=True)
+class SleevePlacement:
+    """Where the sleeve opening is on the arm (true arm pose: evaluation only).
+
+    Attributes
+    ----------
+    arc_length : float
+        Position along the arm of the point nearest the opening's centre, m:
+        0 at the hand, the forearm length at the elbow, the arm length at the
+        shoulder; negative beyond the hand.
+    distance : float
+        Distance from the opening's centre to the arm's axis, m.
+    threaded : bool
+        The arm's axis passes through the opening (distance < inner radius).
+    past_hand, past_elbow, at_shoulder : bool
+        Threaded, and the opening beyond the hand / beyond the elbow / within
+        ``shoulder_tolerance`` of the shoulder.
+    """
+
+    arc_length: float
+    distance: float
+    threaded: bool
+    past_hand: bool
+    past_elbow: bool
+    at_shoulder: bool
+
+
+def sleeve_placement(center: np.ndarray, posture: np.ndarray, inner_radius: float,
+                     shoulder_tolerance: float = 0.10) -> SleevePlacement:
+    """Locate the opening's centre on the arm ``hand → elbow → shoulder``.
+
+    Parameters
+    ----------
+    center : ndarray, shape (3,)
+        Centre of the opening, m, base frame.
+    posture : ndarray, shape (9,)
+        True hand, elbow and shoulder positions, m, base frame.
+    inner_radius : float
+        Radius of the opening, m.
+    shoulder_tolerance : float
+        How close to the shoulder (along the arm) counts as "at the shoulder", m.
+    """
+    hand, elbow, shoulder = np.asarray(posture, float).reshape(3, 3)
+    forearm = np.linalg.norm(elbow - hand)
+    upper = np.linalg.norm(shoulder - elbow)
+    best = (np.inf, 0.0)
+    for start, end, s0 in ((hand, elbow, 0.0), (elbow, shoulder, forearm)):
+        seg = end - start
+        length = np.linalg.norm(seg)
+        t = float(np.dot(center - start, seg) / length**2)
+        t_clamped = min(max(t, 0.0), 1.0)
+        distance = float(np.linalg.norm(center - (start + t_clamped * seg)))
+        arc = s0 + t * length if (s0 == 0.0 and t < 0) else s0 + t_clamped * length
+        if distance < best[0]:
+            best = (distance, arc)
+    distance, arc = best
+    threaded = distance < inner_radius
+    return SleevePlacement(
+        arc_length=arc,
+        distance=distance,
+        threaded=threaded,
+        past_hand=threaded and arc > 0.0,
+        past_elbow=threaded and arc > forearm,
+        at_shoulder=threaded and arc > forearm + upper - shoulder_tolerance,
+    )

@@ -1,0 +1,45 @@
+"""The dressing assistant on the simulated user, with no sudden move (issue 8, partial)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from dressing.assistant import AssistantConfig, DressingAssistant
+from dressing.experiments.trial import TrialConfig, run_trial
+from dressing.sim.human import DRESSING_SCENARIOS
+
+
+def test_the_controller_side_cannot_see_the_simulation():
+    code = ("import sys, dressing.assistant, dressing.force, dressing.control, dressing.trajectory, "
+            "dressing.user_model; bad = [m for m in sys.modules if m.startswith(('pybullet', 'dressing.sim'))]; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stdout
+
+
+@pytest.mark.parametrize("scenario", DRESSING_SCENARIOS)
+def test_without_a_push_the_arm_is_dressed_in_every_scenario(scenario):
+    result = run_trial(scenario, "no_online_update", None, seed=3, config=TrialConfig(time_limit=30))
+    assert result.success, result.failure
+    assert result.metrics()["peak_force_n"] < 4.0
+    assert result.force_tracking_rmse() < 1.5
+    phases = [e["detail"]["phase"] for e in result.events if e["kind"] == "phase"]
+    assert phases == ["forearm", "upper_arm", "done"]
+
+
+def test_same_seed_same_trial():
+    a = run_trial("user2-elbow", "no_high_priority", None, seed=5, config=TrialConfig(time_limit=6))
+    b = run_trial("user2-elbow", "no_high_priority", None, seed=5, config=TrialConfig(time_limit=6))
+    np.testing.assert_array_equal(a.force_raw, b.force_raw)
+    np.testing.assert_array_equal(a.sleeve, b.sleeve)
+
+
+def test_bad_method_and_missing_model_are_refused():
+    with pytest.raises(ValueError, match="method must be one of"):
+        run_trial("user1-shoulder", "teleport", None, seed=0)
+    with pytest.raises(ValueError, match="perturbation must be one of"):
+        run_trial("user1-shoulder", "no_high_priority", "dance", seed=0)
+    with pytest.raises(ValueError, match="needs a TrajectoryUpdater"):
+        DressingAssistant(robot=None, updater=None, config=AssistantConfig(method="proposed"))
