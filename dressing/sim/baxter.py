@@ -534,3 +534,16 @@ def quat_from_rpy(rpy: np.ndarray) -> np.ndarray:
                      cr * sp * cy + sr * cp * sy,
                      cr * cp * sy - sr * sp * cy,
                      cr * cp * cy + sr * sp * sy])
+
+
+def quat_z_to(axis: np.ndarray) -> np.ndarray:
+    """Quaternion xyzw of the shortest rotation taking the z axis to the unit vector ``axis``."""
+    z = np.array([0.0, 0.0, 1.0])
+    c = float(axis @ z)
+    if c > 1.0 - 1e-12:
+        return np.array([0.0, 0.0, 0.0, 1.0])
+    if c < -1.0 + 1e-12:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    v = np.cross(z, axis)
+    q = np.array([v[0], v[1], v[2], 1.0 + c])
+    return q / np.linalg.norm(q)

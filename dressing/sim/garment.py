@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as pb
 
-from dressing.sim.baxter import Baxter, quat_to_matrix
+from dressing.sim.baxter import Baxter, quat_to_matrix, quat_z_to
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ class Sleeve:
             radial = np.cos(phi) * u + np.sin(phi) * v
             tangent = np.cross(axis, radial)
             positions.append((radius * radial).tolist())
-            orientations.append(_quat_from_z_to(tangent))
+            orientations.append(quat_z_to(tangent).tolist())
         n = cfg.segments
         shape = pb.createCollisionShapeArray([pb.GEOM_CAPSULE] * n, radii=[cfg.thickness / 2] * n,
                                              lengths=[length] * n, collisionFramePositions=positions,
@@ -142,17 +142,6 @@ def contact_force_on(body_a: int, body_b: int, client: int) -> np.ndarray:
     for point in pb.getContactPoints(body_a, body_b, physicsClientId=client):
         total += point[9] * np.asarray(point[7])
     return total
-
-
-def _quat_from_z_to(direction: np.ndarray) -> list[float]:
-    """Quaternion xyzw rotating the z axis onto ``direction`` (pybullet capsules lie along z)."""
-    d = direction / np.linalg.norm(direction)
-    axis = np.cross([0.0, 0.0, 1.0], d)
-    s, c = np.linalg.norm(axis), d[2]
-    if s < 1e-12:
-        return [0.0, 0.0, 0.0, 1.0] if c > 0 else [1.0, 0.0, 0.0, 0.0]
-    half = np.arctan2(s, c) / 2
-    return (*(np.sin(half) * axis / s), np.cos(half))
 
 
 @dataclass(frozen=True)

@@ -56,7 +56,7 @@ import pybullet as pb
 from scipy.optimize import least_squares
 from scipy.signal import lfilter
 
-from dressing.sim.baxter import NEUTRAL_POSTURE, Baxter, quat_to_matrix
+from dressing.sim.baxter import NEUTRAL_POSTURE, Baxter, quat_to_matrix, quat_z_to
 from dressing.sim.scene import Scene
 
 ARM_JOINT_NAMES = ("shoulder_plane", "shoulder_elevation", "shoulder_rotation", "elbow_flexion")
@@ -1176,7 +1176,7 @@ class SimulatedUser:
         radii = [0.0 if shape.kind == "box" else shape.size[0] for shape in shapes]
         lengths = [2.0 * shape.size[1] if shape.kind == "capsule" else 0.0 for shape in shapes]
         positions = [list(shape.centre) for shape in shapes]
-        orientations = [_quat_z_to(np.array(shape.axis)).tolist() for shape in shapes]
+        orientations = [quat_z_to(np.array(shape.axis)).tolist() for shape in shapes]
         collision = pb.createCollisionShapeArray(shapeTypes=kinds, halfExtents=half_extents, radii=radii,
                                                  lengths=lengths, collisionFramePositions=positions,
                                                  collisionFrameOrientations=orientations, physicsClientId=c)
@@ -1434,19 +1434,6 @@ def approach_orientation(heading: float, tilt: float, roll: float = 0.0) -> np.n
     y = np.cross(z, x)
     c, s = math.cos(roll), math.sin(roll)
     return _quat_from_matrix(np.column_stack([c * x + s * y, -s * x + c * y, z]))
-
-
-def _quat_z_to(axis: np.ndarray) -> np.ndarray:
-    """Quaternion xyzw of the shortest rotation taking the z axis to the unit vector ``axis``."""
-    z = np.array([0.0, 0.0, 1.0])
-    c = float(axis @ z)
-    if c > 1.0 - 1e-12:
-        return np.array([0.0, 0.0, 0.0, 1.0])
-    if c < -1.0 + 1e-12:
-        return np.array([1.0, 0.0, 0.0, 0.0])
-    v = np.cross(z, axis)
-    q = np.array([v[0], v[1], v[2], 1.0 + c])
-    return q / np.linalg.norm(q)
 
 
 def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
