@@ -1,90 +1,48 @@
-"""Benchmark of the user model (Section IV-B, V-B): fit time, KDE grid time, reconstruction error.
+"""Benchmark of the user model (Section IV-B, V-B): fit time, KDE grid time, reconstruction error, containment.
 
 Usage::
 
-    python benchmarks/user_model.py [DATA_GLOB]
+    python benchmarks/user_model.py [DATA_DIR]
 
-``DATA_GLOB`` (optional) names recorded posture files, e.g. ``'data/*.npz'``:
-each an ``.npz`` file holding an array ``postures`` of shape (N, 9) (hand,
-elbow, shoulder xyz in the robot base frame, m), one file per recorded
-condition. All files together are the "all" dataset (35,403 postures in the
-paper); the first file in sorted order is the "user" dataset, of which 2,000
-random postures are held out and the rest fitted.
+The input is the V-B user's four recordings in ``DATA_DIR`` (default: the
+repository's ``data/``; :data:`dressing.sim.human.MODELING_SCENARIOS`): healthy
+9,565, elbow-limited 9,001, shoulder-limited 8,434 and elbow+shoulder-limited
+8,403 postures, 35,403 together as in the paper (``dressing record --all``
+writes them).
 
-Without ``DATA_GLOB`` the postures are synthetic, standing in for the
-simulated user's recordings until those exist: a right arm with a fixed
-shoulder (upper arm 0.30 m, forearm 0.27 m), its four joints (shoulder flexion,
-abduction, rotation, elbow flexion) drawn uniformly in their ranges, and 3 mm of
-Gaussian noise on every coordinate; four conditions of the paper's sizes
-(healthy 9,565, elbow-limited 9,001, shoulder-limited 8,434, both 8,403) whose
-braces narrow the elbow and the shoulder ranges. The user dataset is the
-healthy one, with 2,000 more healthy postures drawn as the held-out set.
+Measured, with the default :class:`dressing.user_model.UserModelConfig`:
 
-Measured: the fit of the "all" and of the "user" dataset with the default
-:class:`dressing.user_model.UserModelConfig`, the KDE of eq 6 of all latent
-points on the 10,000-point grid, and the held-out reconstruction RMSE over all
-nine coordinates (project into the latent space, reconstruct) of the user's
-GP-LVM against 2-D PCA fitted to the same postures. Figures are printed; the
-last stdout line is one JSON object with keys ``fit_all_s``, ``fit_user_s``,
-``kde_grid_s``, ``rmse_gplvm_mm``, ``rmse_pca_mm`` (and the dataset sizes and,
-for several files, the containment fractions of Fig 3).
+* ``fit_all_s``: the fit of all 35,403 postures together (Fig 3's latent space);
+* ``fit_user_s``: the fit of the healthy recording less 2,000 random postures
+  held out (7,565 postures);
+* ``kde_grid_s``: the KDE of eq 6 of all latent points on the 10,000-point grid;
+* ``rmse_gplvm_mm``: the held-out reconstruction RMSE over all nine
+  coordinates (project the 2,000 held-out postures into the healthy model's
+  latent space, reconstruct), against ``rmse_pca_mm``, 2-D PCA fitted to the
+  same 7,565 postures;
+* the containment figures of Section V-B in the all-postures latent space
+  (:func:`dressing.experiments.modeling.containment`, 99 % highest-density
+  supports): ``inside_healthy_<condition>`` for the three limited subsets and
+  ``inside_elbow_and_shoulder``.
+
+Figures are printed; the last stdout line is one JSON object with those keys
+and the dataset sizes.
 """
 
 from __future__ import annotations
 
-import glob
 import json
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from dressing.user_model import LatentUserModel, UserModelConfig, fraction_inside, latent_density
+from dressing.experiments.modeling import HEALTHY, SUPPORT_MASS, containment, load_modeling_postures
+from dressing.postures import DATA_DIR
+from dressing.user_model import LatentUserModel, UserModelConfig, latent_density
 
 HELD_OUT = 2000
-
-# Joint ranges (rad) of the synthetic arm: flexion, abduction, rotation, elbow.
-HEALTHY = ((-0.3, 1.6), (0.0, 1.4), (-0.6, 0.8), (0.0, 2.2))
-ELBOW_BRACE = (0.3, 0.9)
-SHOULDER_BRACE = ((0.0, 0.7), (0.2, 0.7), (-0.3, 0.3))
-SIZES = {"healthy": 9565, "elbow": 9001, "shoulder": 8434, "elbow_shoulder": 8403}
-
-
-def _rotation(axis: int, angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    R = np.zeros(angle.shape + (3, 3))
-    R[..., axis, axis] = 1.0
-    R[..., i, i] = c
-    R[..., j, j] = c
-    R[..., i, j] = -s
-    R[..., j, i] = s
-    return R
-
-
-def synthetic_postures(n: int, ranges, rng: np.random.Generator, noise: float = 0.003) -> np.ndarray:
-    """Postures (n, 9), m, of a 4-joint right arm with joint angles uniform in ``ranges``."""
-    flexion, abduction, rotation, elbow = (rng.uniform(lo, hi, n) for lo, hi in ranges)
-    shoulder = np.array([0.75, -0.45, 0.25])
-    R = _rotation(1, flexion) @ _rotation(0, abduction) @ _rotation(2, rotation)
-    down = np.array([0.0, 0.0, -1.0])
-    elbow_pos = shoulder + 0.30 * (R @ down)
-    hand = elbow_pos + 0.27 * ((R @ _rotation(1, elbow)) @ down)
-    Y = np.hstack([hand, elbow_pos, np.broadcast_to(shoulder, hand.shape)])
-    return Y + noise * rng.standard_normal(Y.shape)
-
-
-def synthetic_conditions(rng: np.random.Generator) -> dict[str, np.ndarray]:
-    """The four synthetic conditions of Section V-B, healthy first."""
-    shoulder_limited = SHOULDER_BRACE + (HEALTHY[3],)
-    ranges = {
-        "healthy": HEALTHY,
-        "elbow": HEALTHY[:3] + (ELBOW_BRACE,),
-        "shoulder": shoulder_limited,
-        "elbow_shoulder": SHOULDER_BRACE + (ELBOW_BRACE,),
-    }
-    return {name: synthetic_postures(SIZES[name], ranges[name], rng) for name in SIZES}
+SEED = 20170924
 
 
 def pca_rmse(train: np.ndarray, test: np.ndarray) -> float:
@@ -96,24 +54,15 @@ def pca_rmse(train: np.ndarray, test: np.ndarray) -> float:
 
 
 def main(argv: list[str]) -> None:
-    rng = np.random.default_rng(20170924)
-    if len(argv) > 1:
-        files = sorted(glob.glob(argv[1]))
-        if not files:
-            raise SystemExit(f"no files match {argv[1]!r}")
-        conditions = {Path(f).stem: np.load(f, allow_pickle=False)["postures"] for f in files}
-        first = conditions[Path(files[0]).stem]
-        order = rng.permutation(first.shape[0])
-        user, held_out = first[order[HELD_OUT:]], first[order[:HELD_OUT]]
-        source = f"{len(files)} file(s) matching {argv[1]}"
-    else:
-        conditions = synthetic_conditions(rng)
-        user = conditions["healthy"]
-        held_out = synthetic_postures(HELD_OUT, HEALTHY, rng)
-        source = "synthetic 4-joint arm"
+    data_dir = argv[1] if len(argv) > 1 else DATA_DIR
+    conditions = load_modeling_postures(data_dir)
+    healthy = conditions[HEALTHY]
+    order = np.random.default_rng(SEED).permutation(healthy.shape[0])
+    user, held_out = healthy[order[HELD_OUT:]], healthy[order[:HELD_OUT]]
     all_postures = np.vstack(list(conditions.values()))
     config = UserModelConfig()
-    print(f"data: {source}; all {all_postures.shape[0]} postures, user {user.shape[0]}, held out {held_out.shape[0]}")
+    sizes = ", ".join(f"{name} {Y.shape[0]}" for name, Y in conditions.items())
+    print(f"data: {data_dir}: {sizes}; all {all_postures.shape[0]}; user = {HEALTHY} less {HELD_OUT} held out")
     print(f"config: {config}")
 
     start = time.perf_counter()
@@ -151,19 +100,14 @@ def main(argv: list[str]) -> None:
         "n_user": int(user.shape[0]),
     }
 
-    names = list(conditions)
-    if len(names) == 4:
-        # Fig 3: each limited subset inside the first (healthy) one; the last
-        # inside the overlap of the second and third.
-        bounds = np.cumsum([0] + [c.shape[0] for c in conditions.values()])
-        latent = {name: model_all.latent_[bounds[i] : bounds[i + 1]] for i, name in enumerate(names)}
-        for name in names[1:]:
-            fraction = fraction_inside(latent[name], [latent[names[0]]])
-            result[f"inside_{names[0]}_{name}"] = round(fraction, 4)
-            print(f"fraction of {name} inside the 99 % support of {names[0]}: {fraction:.3f}")
-        fraction = fraction_inside(latent[names[3]], [latent[names[1]], latent[names[2]]])
-        result[f"inside_{names[1]}_and_{names[2]}_{names[3]}"] = round(fraction, 4)
-        print(f"fraction of {names[3]} inside the supports of both {names[1]} and {names[2]}: {fraction:.3f}")
+    bounds = np.cumsum([0] + [Y.shape[0] for Y in conditions.values()])
+    latent = {name: model_all.latent_[bounds[i]:bounds[i + 1]] for i, name in enumerate(conditions)}
+    inside_healthy, both = containment(latent, SUPPORT_MASS, config.bandwidth)
+    for name, fraction in inside_healthy.items():
+        result[f"inside_healthy_{name.split('-', 1)[1]}"] = round(fraction, 4)
+        print(f"fraction of {name} inside the {SUPPORT_MASS:.0%} support of {HEALTHY}: {fraction:.3f}")
+    result["inside_elbow_and_shoulder"] = round(both, 4)
+    print(f"fraction of the elbow+shoulder postures inside both the elbow and the shoulder supports: {both:.3f}")
     print(json.dumps(result))
 
 

@@ -27,6 +27,21 @@ def main(argv: list[str] | None = None) -> int:
     rec.add_argument("-o", "--out", type=Path,
                      help="output .npz file; with --all, the output folder (default: data/)")
     rec.add_argument("--all", action="store_true", help="record every dataset of data/ with its fixed seed")
+    fit = commands.add_parser("fit", help="fit a user model (GP-LVM + KDE, Section IV-B) to recorded postures",
+                              description="Fit a user model (sparse GP-LVM, KDE and latent grid, Section IV-B) "
+                                          "to a dressing-postures .npz file and save it as a dressing.user_model "
+                                          ".npz file. With --all, fit the model of every dressing scenario of "
+                                          "Section V-D on its recording in data/ into data/models/<scenario>.npz "
+                                          "(data/README.md).")
+    fit.add_argument("data", nargs="?", type=Path, help="input posture file (dressing-postures .npz)")
+    fit.add_argument("-o", "--out", type=Path,
+                     help="output model file (.npz); with --all, the output folder (default: data/models/)")
+    fit.add_argument("--seed", type=int, help="random seed of the fit (default: 0; same seed, same model)")
+    fit.add_argument("--num-inducing", type=int, help="inducing points of the sparse GP (default: 50)")
+    fit.add_argument("--max-iters", type=int, help="optimiser evaluations of the GP-LVM bound (default: 200)")
+    fit.add_argument("--grid-side", type=int, help="latent grid of grid-side**2 points (default: 100)")
+    fit.add_argument("--all", action="store_true",
+                     help="fit the six dressing scenarios' models from data/ into data/models/")
     args = parser.parse_args(argv)
 
     if args.command == "reproduce":
@@ -55,6 +70,47 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as err:
             rec.error(str(err))
         print(f"wrote {path}: {len(recording)} postures of {recording.metadata['scenario']}, seed {args.seed}")
+    elif args.command == "fit":
+        return _fit(fit, args)
+    return 0
+
+
+def _fit(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """``dressing fit``: one posture file to one model file, or ``--all`` scenario models."""
+    import dataclasses
+
+    from dressing.experiments.modeling import MODEL_DIR, fit_scenario_models
+    from dressing.postures import load_postures
+    from dressing.user_model import UserModelConfig, fit_user_model
+
+    options = {"seed": args.seed, "num_inducing": args.num_inducing, "max_iters": args.max_iters,
+               "grid_side": args.grid_side}
+    try:
+        config = dataclasses.replace(UserModelConfig(), **{k: v for k, v in options.items() if v is not None})
+    except ValueError as err:
+        parser.error(str(err))
+    if args.all:
+        if args.data is not None:
+            parser.error("give either a posture file or --all, not both")
+        for path in fit_scenario_models(args.out or MODEL_DIR, config=config, progress=True):
+            print(f"wrote {path}")
+        return 0
+    if args.data is None or args.out is None:
+        parser.error("give a posture file and -o MODEL (or use --all)")
+    if args.out.suffix != ".npz":
+        parser.error(f"{args.out}: model files are .npz archives; the name must end in .npz")
+    if not args.out.parent.is_dir():
+        parser.error(f"{args.out}: the folder {args.out.parent} does not exist")
+    try:
+        recording = load_postures(args.data)
+        model = fit_user_model(recording.postures, config)
+    except FileNotFoundError:
+        parser.error(f"{args.data}: no such file")
+    except ValueError as err:
+        parser.error(str(err))
+    model.save(args.out)
+    print(f"wrote {args.out}: user model of {len(recording)} postures of {recording.metadata['scenario']}, "
+          f"seed {config.seed}")
     return 0
 
 

@@ -36,11 +36,9 @@ optimiser needs grows with the 2N latent coordinates, so the GP-LVM is
 optimised on an *active set* of at most :attr:`UserModelConfig.max_active`
 postures (all of them for one user's ~9,000), as Lawrence's original GP-LVM
 did for large data sets, and the remaining postures are placed in the latent
-space as by :meth:`LatentUserModel.project`. On the 35,403 synthetic postures
-of the Section V-B benchmark (``benchmarks/user_model.py``), with 200
-evaluations, this fit took 28 to 44 s (on a shared machine) with a held-out
-RMSE of 26.4 mm (2-D PCA: 49.2 mm), against 51 s and 26.6 mm for all
-postures at once.
+space as by :meth:`LatentUserModel.project`. On the 35,403 recorded postures
+of Section V-B (``benchmarks/user_model.py``), with 200 evaluations, the fit
+takes about 20 s with a held-out RMSE of 29.6 mm (2-D PCA: 68.7 mm).
 
 After the fit, nothing of GPy is kept: the sparse GP posterior mean and
 variance are computed in numpy from the saved parameters (inducing inputs,

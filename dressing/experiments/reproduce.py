@@ -1,20 +1,25 @@
 """``dressing reproduce``: regenerate the paper's figures and statistics.
 
-Runs what exists so far and names what does not: see :data:`NOT_YET_IMPLEMENTED`.
+Runs what exists so far and names what does not (:data:`NOT_YET_IMPLEMENTED`):
+the Section V-B movement modelling (Figs 3 and 4 with the subset-containment
+figures) and a snapshot of the simulated Baxter. Writes the figures (PNG and
+PDF) and ``results.json`` into the output folder.
 """
 
 from __future__ import annotations
 
+import json
+import time
 from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
+from dressing.experiments.modeling import run_modeling, write_modeling_figures
 from dressing.sim.baxter import Baxter
 from dressing.sim.scene import Scene
 
 NOT_YET_IMPLEMENTED = (
-    "Fig 3/4: GP-LVM latent space and KDE densities of the V-B recordings",
     "Fig 5: V-C hierarchical-control experiment (three methods)",
     "Fig 6 and rank-sum tests: V-D generalizability sweep (90 trials)",
     "Fig 7: snapshot strip of one dressing trial",
@@ -56,6 +61,35 @@ def baxter_scene_snapshot(out: Path, seconds: float = 2.0, speed: float = 0.3) -
 
 
 def reproduce(out: Path, jobs: int = -1, quick: bool = False) -> tuple[list[Path], tuple[str, ...]]:
-    """Run every experiment that exists; return the files written and what is missing."""
-    written = [baxter_scene_snapshot(Path(out), seconds=1.0 if quick else 2.0)]
+    """Run every experiment that exists; return the files written and what is missing.
+
+    Parameters
+    ----------
+    out : Path
+        Output folder.
+    jobs : int
+        Parallel trials, for the sweeps once they exist (unused so far).
+    quick : bool
+        A small smoke version (subsampled V-B fit, shorter snapshot motion).
+    """
+    start = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = [baxter_scene_snapshot(out, seconds=1.0 if quick else 2.0)]
+    modeling = run_modeling(quick=quick)
+    paths, _ = write_modeling_figures(modeling, out)
+    written += paths
+    results = {
+        "quick": quick,
+        "fig3_inside_healthy": modeling.inside_healthy,
+        "fig3_elbow_shoulder_in_intersection": modeling.inside_elbow_and_shoulder,
+        "fig3_support_mass": modeling.support_mass,
+        "fig3_subset_sizes": modeling.sizes,
+        "fig3_fit_seconds": modeling.fit_seconds,
+        "not_yet_implemented": list(NOT_YET_IMPLEMENTED),
+        "wall_seconds": time.perf_counter() - start,
+    }
+    path = out / "results.json"
+    path.write_text(json.dumps(results, indent=2) + "\n")
+    written.append(path)
     return written, NOT_YET_IMPLEMENTED

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from dressing.assistant import METHODS, AssistantConfig, DressingAssistant
+from dressing.experiments.modeling import model_path
 from dressing.sim.baxter import Baxter, BaxterConfig, SEA_TORQUE_NOISE_STD
 from dressing.sim.garment import Sleeve, SleeveConfig, contact_force_on, sleeve_placement
 from dressing.sim.human import (
@@ -35,7 +36,6 @@ from dressing.sim.scene import Scene, SceneConfig
 from dressing.trajectory import TrajectoryConfig, TrajectoryUpdater
 from dressing.user_model import LatentUserModel
 
-DATA = Path(__file__).resolve().parents[2] / "data"
 FORCE_THRESHOLD = 4.0
 """The paper's 4 N: the force samples the metrics of Fig 6 count, N."""
 
@@ -204,11 +204,6 @@ class TrialResult:
         tmp.replace(path)
 
 
-def default_model_path(scenario: str) -> Path:
-    """The fitted user model of ``scenario`` in ``data/models``."""
-    return DATA / "models" / f"{scenario}.npz"
-
-
 def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
               config: TrialConfig | None = None, model: LatentUserModel | None = None) -> TrialResult:
     """Dress the simulated user once.
@@ -239,7 +234,7 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
     spec = get_scenario(scenario)
     updater = None
     if method == "proposed":
-        model = model if model is not None else LatentUserModel.load(default_model_path(scenario))
+        model = model if model is not None else LatentUserModel.load(model_path(scenario))
         updater = TrajectoryUpdater.from_user_model(model, config.trajectory)
     rng = np.random.default_rng(seed)
     with Scene(config.scene) as scene:

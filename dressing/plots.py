@@ -1,0 +1,204 @@
+"""Figures of the paper (Figs 3-7) and the small drawing helpers they share.
+
+Every figure function takes results and returns a :class:`matplotlib.figure.Figure`
+built without :mod:`matplotlib.pyplot` (no global figure state, nothing is
+shown): save it with ``fig.savefig(...)``, or let a notebook display it.
+
+Fig 3 (:func:`figure_3_latent_space`) and Fig 4 (:func:`figure_4_densities`)
+draw the movement-modeling evaluation of Section V-B
+(:mod:`dressing.experiments.modeling`). Colours follow the paper: healthy
+green, elbow-limited blue, shoulder-limited red, elbow+shoulder-limited
+yellow; densities warmer where denser.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.collections import QuadMesh
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+SUBSET_COLOURS = {"healthy": "tab:green", "elbow": "tab:blue", "shoulder": "tab:red", "elbow+shoulder": "gold"}
+"""Colour of each condition (the paper's Fig 3)."""
+
+SUBSET_LABELS = {"healthy": "healthy", "elbow": "elbow-limited", "shoulder": "shoulder-limited",
+                 "elbow+shoulder": "elbow+shoulder-limited"}
+"""Legend label of each condition."""
+
+DENSITY_CMAP = "turbo"
+"""Colour map of the latent densities: dark blue (0) to dark red (1), warmer = denser."""
+
+
+def condition_of(name: str) -> str:
+    """The condition of a subset named by scenario (``"user1-elbow"``) or by condition (``"elbow"``)."""
+    condition = name.split("-", 1)[1] if "-" in name else name
+    if condition not in SUBSET_COLOURS:
+        raise ValueError(f"unknown condition in {name!r}: expected one of {list(SUBSET_COLOURS)}")
+    return condition
+
+
+def grid_image(grid_latent: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A latent grid and values on it as image axes and a 2-D array.
+
+    Parameters
+    ----------
+    grid_latent : ndarray, shape (M, 2)
+        A square grid as :attr:`dressing.user_model.LatentUserModel.grid_latent_`
+        (first coordinate fastest), M = side**2.
+    values : ndarray, shape (M,)
+
+    Returns
+    -------
+    first : ndarray, shape (side,)
+        First latent coordinate of the grid columns.
+    second : ndarray, shape (side,)
+        Second latent coordinate of the grid rows.
+    image : ndarray, shape (side, side)
+        ``values`` as ``[row, column]`` = ``[second, first]``.
+    """
+    grid_latent = np.asarray(grid_latent, dtype=float)
+    values = np.asarray(values, dtype=float)
+    side = int(round(np.sqrt(grid_latent.shape[0])))
+    if grid_latent.shape != (side * side, 2) or values.shape != (side * side,):
+        raise ValueError(f"grid_latent must have shape (side**2, 2) and values (side**2,), got "
+                         f"{grid_latent.shape} and {values.shape}")
+    points = grid_latent.reshape(side, side, 2)
+    return points[0, :, 0], points[:, 0, 1], values.reshape(side, side)
+
+
+def plot_latent_density(ax: Axes, grid_latent: np.ndarray, density: np.ndarray,
+                        cmap: str = DENSITY_CMAP) -> QuadMesh:
+    """Draw a normalised density (eq 6) on a latent grid into ``ax``.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    grid_latent : ndarray, shape (M, 2)
+        The latent grid (see :func:`grid_image`).
+    density : ndarray, shape (M,)
+        Density in [0, 1].
+    cmap : str
+        Colour map, fixed to the range [0, 1].
+
+    Returns
+    -------
+    QuadMesh
+        The image, for a colour bar.
+    """
+    first, second, image = grid_image(grid_latent, density)
+    mesh = ax.pcolormesh(first, second, image, cmap=cmap, vmin=0.0, vmax=1.0, shading="nearest",
+                         rasterized=True)
+    ax.set(xlabel="latent dimension 1", ylabel="latent dimension 2")
+    return mesh
+
+
+def plot_arm(ax: Axes, posture: np.ndarray, color: str = "k", label: str | None = None, **line_options) -> list:
+    """Draw a posture of eq 5 as the polyline hand – elbow – shoulder into a 3-D ``ax``, the hand marked.
+
+    Parameters
+    ----------
+    ax : mpl_toolkits.mplot3d Axes3D
+    posture : ndarray, shape (9,)
+        ``[hand, elbow, shoulder]`` xyz, m.
+    color : str
+    label : str, optional
+        Legend label.
+    **line_options
+        Passed to ``ax.plot`` (e.g. ``lw``, ``ls``, ``alpha``).
+
+    Returns
+    -------
+    list of Line2D
+        The lines drawn: the arm, then the hand's marker.
+    """
+    points = np.asarray(posture, dtype=float).reshape(3, 3)
+    options = {"lw": 3, "marker": "o", "ms": 4, **line_options}
+    lines = ax.plot(points[:, 0], points[:, 1], points[:, 2], color=color, label=label, **options)
+    hand_options = {key: value for key, value in options.items() if key == "alpha"}
+    return lines + ax.plot(*points[0], "o", ms=9, color=color, mec="k", **hand_options)
+
+
+def set_equal_aspect_3d(ax: Axes) -> None:
+    """Give a 3-D ``ax`` equal scales on x, y and z (a cube around its current limits), so arms look like arms."""
+    limits = np.array([ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d()])
+    centre = limits.mean(axis=1)
+    half = 0.5 * np.max(limits[:, 1] - limits[:, 0])
+    ax.set(xlim3d=(centre[0] - half, centre[0] + half), ylim3d=(centre[1] - half, centre[1] + half),
+           zlim3d=(centre[2] - half, centre[2] + half))
+    ax.set_box_aspect((1.0, 1.0, 1.0))
+
+
+def figure_3_latent_space(latent: Mapping[str, np.ndarray], point_size: float = 1.5,
+                          alpha: float = 0.4) -> Figure:
+    """Fig 3: the latent points of the V-B subsets in their one shared 2-D latent space.
+
+    Subsets are drawn in the given order (the paper's: healthy at the
+    bottom, then elbow-, shoulder- and elbow+shoulder-limited on top), each in
+    its colour of :data:`SUBSET_COLOURS`.
+
+    Parameters
+    ----------
+    latent : mapping of str to ndarray, shape (N_s, 2)
+        Latent points of each subset, keyed by scenario (``"user1-elbow"``)
+        or condition (``"elbow"``) name.
+    point_size : float
+        Marker area, points^2.
+    alpha : float
+        Marker opacity.
+
+    Returns
+    -------
+    Figure
+    """
+    fig = Figure(figsize=(6.0, 5.5), layout="constrained")
+    ax = fig.add_subplot()
+    handles = []
+    for name, points in latent.items():
+        condition = condition_of(name)
+        points = np.asarray(points, dtype=float)
+        ax.scatter(points[:, 0], points[:, 1], s=point_size, color=SUBSET_COLOURS[condition], alpha=alpha,
+                   linewidths=0, rasterized=True)
+        handles.append(Line2D([], [], ls="", marker="o", ms=6, color=SUBSET_COLOURS[condition],
+                              label=f"{SUBSET_LABELS[condition]} ({points.shape[0]:,})"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, fontsize=8, frameon=False)
+    ax.set(xlabel="latent dimension 1", ylabel="latent dimension 2",
+           title="GP-LVM latent space of the arm postures")
+    return fig
+
+
+def figure_4_densities(grid_latent: np.ndarray, densities: Mapping[str, np.ndarray],
+                       cmap: str = DENSITY_CMAP) -> Figure:
+    """Fig 4: each subset's KDE density (eq 6) on the shared latent grid, normalised to [0, 1].
+
+    Parameters
+    ----------
+    grid_latent : ndarray, shape (M, 2)
+        The shared latent grid (:attr:`~dressing.user_model.LatentUserModel.grid_latent_`).
+    densities : mapping of str to ndarray, shape (M,)
+        Density of each subset, keyed by scenario or condition name; one
+        panel each, labelled (a), (b), ... in the given order, two per row.
+    cmap : str
+        Colour map (warmer = denser).
+
+    Returns
+    -------
+    Figure
+    """
+    count = len(densities)
+    if count == 0:
+        raise ValueError("densities must hold at least one subset")
+    columns = min(count, 2)
+    rows = -(-count // columns)
+    fig = Figure(figsize=(4.2 * columns + 0.8, 3.6 * rows), layout="constrained")
+    axes = fig.subplots(rows, columns, sharex=True, sharey=True, squeeze=False)
+    for k, (ax, (name, density)) in enumerate(zip(axes.flat, densities.items())):
+        mesh = plot_latent_density(ax, grid_latent, density, cmap)
+        ax.set_title(f"({chr(ord('a') + k)}) {SUBSET_LABELS[condition_of(name)]}")
+        ax.label_outer()
+    for ax in axes.flat[count:]:
+        ax.set_visible(False)
+    fig.colorbar(mesh, ax=axes, label="normalised density", shrink=0.9)
+    return fig
