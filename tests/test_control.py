@@ -101,15 +101,6 @@ def expected_force_speed(h, J, config):
     return damper_speed(h, config.damping) * jc2 / (jc2 + lam2)
 
 
-def near_singular_jacobian(rng, cond_exponent, rank_drop):
-    """6 × 7 Jacobian with condition number 10**cond_exponent (or exactly rank-deficient)."""
-    U, _ = np.linalg.qr(rng.normal(size=(6, 6)))
-    V, _ = np.linalg.qr(rng.normal(size=(7, 7)))
-    sigma = np.geomspace(1.0, 10.0 ** -cond_exponent, 6)
-    sigma[6 - rank_drop:] = 0.0
-    return U @ np.diag(sigma) @ V[:6]
-
-
 # --- eq 1: the null-space projection --------------------------------------------------
 
 

@@ -8,7 +8,6 @@ import os
 
 import numpy as np
 import pytest
-import scipy.optimize
 
 from dressing import user_model
 from dressing.user_model import (
