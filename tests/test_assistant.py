@@ -6,7 +6,7 @@ import sys
 import numpy as np
 import pytest
 
-from dressing.assistant import AssistantConfig, DressingAssistant
+from dressing.assistant import METHODS, AssistantConfig, DressingAssistant
 from dressing.experiments.trial import TrialConfig, run_trial
 from dressing.sim.human import DRESSING_SCENARIOS
 
@@ -19,9 +19,10 @@ def test_the_controller_side_cannot_see_the_simulation():
     assert result.returncode == 0, result.stdout
 
 
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("scenario", DRESSING_SCENARIOS)
-def test_without_a_push_the_arm_is_dressed_in_every_scenario(scenario):
-    result = run_trial(scenario, "no_online_update", None, seed=3, config=TrialConfig(time_limit=30))
+def test_without_a_push_every_method_dresses_every_scenario(scenario, method):
+    result = run_trial(scenario, method, None, seed=3, config=TrialConfig(time_limit=30))
     assert result.success, result.failure
     assert result.metrics()["peak_force_n"] < 4.0
     assert result.force_tracking_rmse() < 1.5
