@@ -27,6 +27,7 @@ from dressing.sim.human import (
     PERTURBATIONS,
     SLEEVE_OFFSET,
     CameraConfig,
+    PerturbationConfig,
     SimulatedUser,
     SkeletonCamera,
     follow_path,
@@ -68,6 +69,10 @@ class TrialConfig:
         arm takes the garment to the user's left side), s.
     torque_noise : bool
         Simulated torque-sensor noise on (:data:`SEA_TORQUE_NOISE_STD`).
+    max_joint_acceleration : float
+        Baxter's joint-controller ramp, rad/s² (:class:`BaxterConfig`).
+    perturbation : PerturbationConfig
+        Speed and timing of the sudden move.
     holding_effort : float
         Share of the user's strength (beyond gravity) with which the arm holds
         its posture while being dressed: relaxed, letting the garment guide it
@@ -93,6 +98,8 @@ class TrialConfig:
     settle_time: float = 0.3
     finish_time: float = 0.5
     torque_noise: bool = True
+    max_joint_acceleration: float = BaxterConfig.max_joint_acceleration
+    perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
     holding_effort: float = 0.01
     sleeve: SleeveConfig = field(default_factory=lambda: SleeveConfig(offset=tuple(SLEEVE_OFFSET)))
     trajectory: TrajectoryConfig = field(default_factory=lambda: TrajectoryConfig(
@@ -239,7 +246,8 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
     rng = np.random.default_rng(seed)
     with Scene(config.scene) as scene:
         robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD if config.torque_noise else 0.0,
-                                           seed=int(rng.integers(2**31))))
+                                           seed=int(rng.integers(2**31)),
+                                           max_joint_acceleration=config.max_joint_acceleration))
         user = SimulatedUser(scene, spec)
         user.hold(effort=config.holding_effort)
         camera = SkeletonCamera(user, np.random.default_rng(int(rng.integers(2**31))), CameraConfig())
@@ -272,7 +280,7 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
             if perturbation is not None and perturb_at is None and record.phase == "forearm":
                 perturb_at = scene.time + config.perturbation_delay
             if perturb_at is not None and scene.time >= perturb_at:
-                relax_at = user.perturb(perturbation).end
+                relax_at = user.perturb(perturbation, config=config.perturbation).end
                 result.event(assistant.time, "perturbation", name=perturbation)
                 perturb_at = np.inf
             if scene.time >= relax_at:
