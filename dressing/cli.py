@@ -13,7 +13,6 @@ def main(argv: list[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     rep = commands.add_parser("reproduce", help="regenerate the paper's figures and statistics")
     rep.add_argument("--out", type=Path, default=Path("figures"), help="output folder (default: figures/)")
-    rep.add_argument("--jobs", type=int, default=-1, help="parallel trials (default: all cores)")
     rep.add_argument("--quick", action="store_true", help="a small smoke version")
     rec = commands.add_parser("record", help="record a simulated user's random arm postures (Section IV-A)",
                               description="Record a simulated user moving the arm at random, as the skeleton "
@@ -47,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "reproduce":
         from dressing.experiments.reproduce import reproduce
 
-        written, missing = reproduce(args.out, jobs=args.jobs, quick=args.quick)
+        written, missing = reproduce(args.out, quick=args.quick)
         for path in written:
             print(f"wrote {path}")
         for item in missing:

@@ -10,7 +10,7 @@ path motion, orthogonal to it, goes on in the null space; with it off
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -96,7 +96,7 @@ def push_during_path(high_priority: bool, force: float = 10.0, push_direction=(1
     """
     push_direction = np.asarray(push_direction, float) / np.linalg.norm(push_direction)
     path = np.asarray(path, float)
-    config = ControllerConfig(**{**(controller or ControllerConfig()).__dict__, "high_priority": high_priority})
+    config = replace(controller or ControllerConfig(), high_priority=high_priority)
     with Scene() as scene:
         robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD if torque_noise else 0.0,
                                            seed=seed))

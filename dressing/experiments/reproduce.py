@@ -60,15 +60,13 @@ def baxter_scene_snapshot(out: Path, seconds: float = 2.0, speed: float = 0.3) -
     return path
 
 
-def reproduce(out: Path, jobs: int = -1, quick: bool = False) -> tuple[list[Path], tuple[str, ...]]:
+def reproduce(out: Path, quick: bool = False) -> tuple[list[Path], tuple[str, ...]]:
     """Run every experiment that exists; return the files written and what is missing.
 
     Parameters
     ----------
     out : Path
         Output folder.
-    jobs : int
-        Parallel trials, for the sweeps once they exist (unused so far).
     quick : bool
         A small smoke version (subsampled V-B fit, shorter snapshot motion).
     """

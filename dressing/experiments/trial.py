@@ -101,7 +101,7 @@ class TrialConfig:
     max_joint_acceleration: float = BaxterConfig.max_joint_acceleration
     perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
     holding_effort: float = 0.01
-    sleeve: SleeveConfig = field(default_factory=lambda: SleeveConfig(offset=tuple(SLEEVE_OFFSET)))
+    sleeve: SleeveConfig = field(default_factory=SleeveConfig)
     trajectory: TrajectoryConfig = field(default_factory=lambda: TrajectoryConfig(
         arm_radius=0.0, distance_bound=0.05, distance_bound_step=0.025, distance_bound_max=0.15))
     assistant: AssistantConfig = field(default_factory=lambda: AssistantConfig(sleeve_offset=tuple(SLEEVE_OFFSET)))
@@ -331,10 +331,8 @@ class _Recorder:
             if not success:
                 failure = (f"not dressed: sleeve {placement.arc_length:.2f} m along the arm, "
                            f"{placement.distance:.3f} m off its axis")
-        arrays = {k: np.asarray(v, float) if k != "phase" else list(v) for k, v in self.rows.items()}
-        if not arrays["time"].size:
-            arrays = {k: (np.zeros((0, 3)) if k not in ("time", "phase") else (np.zeros(0) if k == "time" else []))
-                      for k in arrays}
+        arrays = {k: np.asarray(v, float).reshape(-1, 3) for k, v in self.rows.items() if k not in ("time", "phase")}
+        arrays.update(time=np.asarray(self.rows["time"], float), phase=list(self.rows["phase"]))
         phase = np.asarray(arrays["phase"])
         moving = np.flatnonzero((phase == "forearm") | (phase == "upper_arm"))
         duration = float(arrays["time"][moving[-1]] - arrays["time"][moving[0]]) if moving.size else 0.0

@@ -19,6 +19,7 @@ import numpy as np
 import pybullet as pb
 
 from dressing.sim.baxter import Baxter, quat_to_matrix, quat_z_to
+from dressing.sim.human import SLEEVE_OFFSET
 
 
 @dataclass(frozen=True)
@@ -38,7 +39,9 @@ class SleeveConfig:
         Mass of the ring, kg: the part of the jacket's weight the gripper
         carries (read by eq 2 and removed by taring).
     offset : tuple of 3 floats
-        Centre of the opening in the gripper frame, m: the task point.
+        Centre of the opening in the gripper frame, m: the task point
+        (default :data:`dressing.sim.human.SLEEVE_OFFSET`, the offset the
+        reachability search chose).
     axis : tuple of 3 floats
         Axis of the opening (the direction the arm passes through) in the
         gripper frame, unit vector.
@@ -52,7 +55,7 @@ class SleeveConfig:
     thickness: float = 0.02
     segments: int = 12
     mass: float = 0.2
-    offset: tuple[float, float, float] = (0.0, 0.0, 0.12)
+    offset: tuple[float, float, float] = tuple(SLEEVE_OFFSET)
     axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
     friction: float = 0.05
 
