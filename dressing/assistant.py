@@ -24,6 +24,10 @@ re-targets:
 * ``no_online_update``: back to the initial elbow / shoulder waypoint;
 * ``no_high_priority``: the force is ignored (position control only), so
   there is no yielding and no re-targeting.
+
+A waypoint the sleeve has come no closer to for ``stall_time`` counts as
+reached as near as the robot can get (event ``"stalled"``), so a target
+beyond Baxter's reach does not end the dressing.
 """
 
 from __future__ import annotations
@@ -69,9 +73,21 @@ class AssistantConfig:
     left_release_offset : tuple of 3 floats
         Where it takes the garment after the right arm is dressed (the user's
         left side), relative to the right shoulder, m, base frame.
+    stall_time : float
+        A waypoint the task point has come no closer to, by
+        ``stall_progress``, for this long counts as reached as near as the
+        robot can get, s: the sequence goes on (event ``"stalled"``). The
+        model's ŷ* can put a waypoint beyond Baxter's reach, or where the
+        sleeve rests on the arm.
+    stall_progress : float
+        Progress towards the waypoint that resets the stall clock, m.
+    left_hold_tolerance : float
+        Within this distance of its target the left gripper stands still, m
+        (Baxter's joint controller then holds it).
     left_arm_every : int
         The left arm's command is renewed every this many ticks (its slow
-        cooperative motion does not need the full rate).
+        cooperative motion does not need the full rate; 10 ticks is 10 Hz,
+        above the 5 Hz below which Baxter drops a command).
     controller : ControllerConfig
         Eq 1/3/4 parameters (``high_priority`` is set from ``method``).
     force : ForceEstimatorConfig
@@ -86,7 +102,10 @@ class AssistantConfig:
     stop_ticks: int = 20
     left_hold_offset: tuple[float, float, float] = (0.05, 0.0, 0.25)
     left_release_offset: tuple[float, float, float] = (0.05, 0.45, 0.25)
-    left_arm_every: int = 5
+    stall_time: float = 3.0
+    stall_progress: float = 0.01
+    left_hold_tolerance: float = 0.01
+    left_arm_every: int = 10
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     force: ForceEstimatorConfig = field(default_factory=ForceEstimatorConfig)
 
@@ -95,6 +114,9 @@ class AssistantConfig:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
         if self.push_end_ticks < 1 or self.stop_ticks < 0:
             raise ValueError("push_end_ticks must be >= 1 and stop_ticks >= 0")
+        if not (self.stall_time > 0 and self.stall_progress > 0):
+            raise ValueError(f"stall_time and stall_progress must be > 0, got {self.stall_time!r}, "
+                             f"{self.stall_progress!r}")
 
 
 @dataclass(frozen=True)
@@ -112,12 +134,14 @@ class TickRecord:
 
     Attributes
     ----------
+    time : float
+        When the tick read the robot, s from :meth:`DressingAssistant.initialise`.
     force : ForceReading
         Eq 2: raw, smoothed and deadbanded force on the sleeve, N, base frame.
     sleeve_position : ndarray, shape (3,)
         Task point (sleeve centre), m, base frame.
-    gripper_position : ndarray, shape (3,)
-        Gripper endpoint, m, base frame.
+    orientation : ndarray, shape (4,)
+        Gripper orientation, quaternion xyzw, base frame.
     target : ndarray, shape (3,)
         Current waypoint of the sleeve centre, m.
     phase : str
@@ -127,9 +151,10 @@ class TickRecord:
         Right-arm joint velocities commanded, rad/s.
     """
 
+    time: float
     force: ForceReading
     sleeve_position: np.ndarray
-    gripper_position: np.ndarray
+    orientation: np.ndarray
     target: np.ndarray
     phase: Phase
     pushed: bool
@@ -187,6 +212,7 @@ class DressingAssistant:
         self.phase = "reach_hand"
         self.pushed = False
         self._quiet, self._stopping, self._ticks = 0, 0, 0
+        self._new_waypoint()
         self._initialised = True
         self._event("initialise", skeleton=np.asarray(skeleton, float).tolist())
 
@@ -210,12 +236,20 @@ class DressingAssistant:
         tau_model = model_torques(robot, "right", cfg.force.model, *robot.commanded_motion("right"))
         reading = self.estimator.update(robot.joint_torques("right"), tau_model, J)
         position, orientation = robot.task_pose("right", self.offset)
-        gripper = robot.task_pose("right")[0]
         self._track_push(reading)
 
-        if self.phase != "done" and np.linalg.norm(position - self.target()) < cfg.reach_tolerance:
-            self._stopping = 0
-            self._advance()
+        if self.phase != "done":
+            distance = float(np.linalg.norm(position - self.target()))
+            if distance < self._closest - cfg.stall_progress:
+                self._closest, self._progress_time = distance, self.time
+            if distance < cfg.reach_tolerance:
+                self._stopping = 0
+                self._advance()
+            elif self.time - self._progress_time > cfg.stall_time:
+                self._event("stalled", distance=distance, target=self.target().tolist())
+                self._stopping = 0
+                self._advance()
+        target = self.target()
         if not reading.valid:
             qdot = np.zeros(7)
             self._event("force_invalid", status=str(reading.status))
@@ -226,15 +260,14 @@ class DressingAssistant:
                 if not self._stopping:
                     self._retarget(position)
         else:
-            qdot = self.controller.step(reading.deadbanded, J, position, orientation, self.target(),
-                                        self.orientation)
+            qdot = self.controller.step(reading.deadbanded, J, position, orientation, target, self.orientation)
             if self.controller.last_info.status not in ("ok", "lp_scaled", "hp_saturated"):
                 self._event("controller", status=self.controller.last_info.status)
         robot.command_velocities("right", qdot)
         if self._ticks % cfg.left_arm_every == 0:
             self._left_arm()
         self._ticks += 1
-        record = TickRecord(reading, position, gripper, self.target().copy(), self.phase, self.pushed, qdot)
+        record = TickRecord(self.time, reading, position, orientation, target, self.phase, self.pushed, qdot)
         self.time += self.dt
         return record
 
@@ -258,6 +291,7 @@ class DressingAssistant:
             return
         if self.config.method == "no_online_update":
             self.believed = self.waypoints.copy()
+            self._new_waypoint()
             self._event("retarget", method="initial_waypoint", target=self.target().tolist())
             return
         phase = "forearm" if self.phase == "forearm" else "upper_arm"
@@ -266,6 +300,7 @@ class DressingAssistant:
             self._event("retarget_failed", status=choice.status, target=self.target().tolist())
             return
         self.believed = choice.posture.reshape(3, 3)
+        self._new_waypoint()
         self._event("retarget", method="latent_density", status=choice.status, target=self.target().tolist(),
                     density=choice.density, distance=choice.distance)
 
@@ -273,12 +308,19 @@ class DressingAssistant:
         following = {"reach_hand": "forearm", "forearm": "upper_arm", "upper_arm": "done"}[self.phase]
         self._event("phase", phase=following)
         self.phase = following
+        self._new_waypoint()
+
+    def _new_waypoint(self) -> None:
+        self._closest, self._progress_time = np.inf, self.time
 
     def _left_arm(self) -> None:
         target = self.left_targets[1] if self.phase == "done" else self.left_targets[0]
         position, orientation = self.robot.task_pose("left")
-        qdot = self.left_controller.step(np.zeros(3), self.robot.jacobian("left"), position, orientation, target,
-                                         self.left_orientation)
+        if np.linalg.norm(position - target) < self.config.left_hold_tolerance:
+            qdot = np.zeros(7)
+        else:
+            qdot = self.left_controller.step(np.zeros(3), self.robot.jacobian("left"), position, orientation,
+                                             target, self.left_orientation)
         self.robot.command_velocities("left", qdot)
 
     def _event(self, kind: str, **detail) -> None:

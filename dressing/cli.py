@@ -13,6 +13,7 @@ def main(argv: list[str] | None = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     rep = commands.add_parser("reproduce", help="regenerate the paper's figures and statistics")
     rep.add_argument("--out", type=Path, default=Path("figures"), help="output folder (default: figures/)")
+    rep.add_argument("--jobs", type=int, default=-1, help="parallel trials of the V-D sweep (default: all cores)")
     rep.add_argument("--quick", action="store_true", help="a small smoke version")
     rec = commands.add_parser("record", help="record a simulated user's random arm postures (Section IV-A)",
                               description="Record a simulated user moving the arm at random, as the skeleton "
@@ -41,16 +42,28 @@ def main(argv: list[str] | None = None) -> int:
     fit.add_argument("--grid-side", type=int, help="latent grid of grid-side**2 points (default: 100)")
     fit.add_argument("--all", action="store_true",
                      help="fit the six dressing scenarios' models from data/ into data/models/")
+    tri = commands.add_parser("trial", help="run one dressing trial on the simulated user (Sections IV-A, V-C)",
+                              description="Dress one simulated user once and print what the paper measures: "
+                                          "success, duration, the peak force and Fig 6's metrics, the estimate's "
+                                          "error against the true contact force, and the events.")
+    tri.add_argument("--scenario", required=True, help="e.g. user1-shoulder (see dressing.sim.human)")
+    tri.add_argument("--method", required=True, help="proposed, no_high_priority or no_online_update")
+    tri.add_argument("--seed", type=int, required=True, help="random seed (same seed, same trial)")
+    tri.add_argument("--perturbation", default="move_to_fixed",
+                     help="the user's sudden move: move_to_fixed (V-C, default), grasp_bottle, scratch or none")
+    tri.add_argument("--render", type=Path, metavar="FILE.gif", help="also write an animation of the trial")
+    tri.add_argument("--json", type=Path, metavar="FILE.json", help="also write the full trial record")
     args = parser.parse_args(argv)
 
     if args.command == "reproduce":
         from dressing.experiments.reproduce import reproduce
 
-        written, missing = reproduce(args.out, quick=args.quick)
+        if args.jobs == 0 or args.jobs < -1:
+            rep.error(f"--jobs must be a positive number of workers or -1 (all cores), got {args.jobs}")
+        written, results = reproduce(args.out, jobs=args.jobs, quick=args.quick)
         for path in written:
             print(f"wrote {path}")
-        for item in missing:
-            print(f"not yet implemented: {item}")
+        print((args.out / "results.md").read_text())
     elif args.command == "record":
         from dressing.postures import DATA_DIR, record_datasets, record_postures, save_postures
 
@@ -71,7 +84,43 @@ def main(argv: list[str] | None = None) -> int:
         print(f"wrote {path}: {len(recording)} postures of {recording.metadata['scenario']}, seed {args.seed}")
     elif args.command == "fit":
         return _fit(fit, args)
+    elif args.command == "trial":
+        return _trial(tri, args)
     return 0
+
+
+def _trial(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:
+    """``dressing trial``: one trial, its figures on stdout, optionally a GIF and the JSON record."""
+    from dressing.experiments.snapshots import FrameRecorder, write_gif
+    from dressing.experiments.trial import run_trial
+
+    perturbation = None if args.perturbation == "none" else args.perturbation
+    if args.render is not None and args.render.suffix.lower() != ".gif":
+        parser.error(f"{args.render}: --render writes a GIF; the name must end in .gif")
+    for path in (args.render, args.json):
+        if path is not None and not path.parent.is_dir():
+            parser.error(f"{path}: the folder {path.parent} does not exist")
+    recorder = FrameRecorder(every=0.1, width=400, height=300) if args.render is not None else None
+    try:
+        result = run_trial(args.scenario, args.method, perturbation, args.seed, on_tick=recorder)
+    except (ValueError, KeyError) as err:
+        parser.error(str(err.args[0] if err.args else err))
+    metrics = result.metrics()
+    print(f"{result.scenario} / {result.method} / {perturbation or 'no push'} / seed {result.seed}: "
+          f"{'dressed' if result.success else 'NOT dressed: ' + str(result.failure)} in {result.duration:.1f} s")
+    print(f"peak force {metrics['peak_force_n']:.1f} N; above 4 N: mean {metrics['mean_force_above_4n']:.1f} N "
+          f"over {metrics['steps_above_4n']} steps; accumulated {metrics['accumulated_force_ns']:.1f} N·s; "
+          f"estimate vs contact RMSE {result.force_tracking_rmse():.2f} N")
+    for event in result.events:
+        if event["kind"] in ("phase", "perturbation", "retarget", "retarget_failed", "stalled"):
+            detail = ", ".join(f"{k} {v}" for k, v in event["detail"].items() if k in ("phase", "name", "method"))
+            print(f"  {event['time']:6.2f} s  {event['kind']}  {detail}")
+    if args.json is not None:
+        result.save(args.json)
+        print(f"wrote {args.json}")
+    if recorder is not None:
+        print(f"wrote {write_gif(recorder.frames, args.render, speed=2.0)}: {len(recorder.frames)} frames at 2× speed")
+    return 0 if result.success else 1
 
 
 def _fit(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int:

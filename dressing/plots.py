@@ -202,3 +202,77 @@ def figure_4_densities(grid_latent: np.ndarray, densities: Mapping[str, np.ndarr
         ax.set_visible(False)
     fig.colorbar(mesh, ax=axes, label="normalised density", shrink=0.9)
     return fig
+
+
+METHOD_COLOURS = {"proposed": "tab:blue", "no_high_priority": "tab:red", "no_online_update": "tab:green"}
+"""Colour of each method (the paper's Fig 5: without the online update in green)."""
+
+METHOD_LABELS = {"proposed": "proposed", "no_high_priority": "without high-priority task",
+                 "no_online_update": "without online update"}
+"""Legend label of each method."""
+
+
+def figure_5_control(results: Mapping, threshold: float = 4.0, peaks: Mapping | None = None) -> Figure:
+    """Fig 5: the V-C force without the deadband over time (top) and accumulated (bottom).
+
+    Parameters
+    ----------
+    results : mapping
+        Method → :class:`dressing.experiments.trial.TrialResult` of the same
+        user, push and seed.
+    threshold : float
+        The deadband, drawn as a dashed line, N.
+    peaks : mapping, optional
+        Method → times (s) of the force peaks to mark.
+    """
+    from dressing.experiments.hierarchical_control import accumulated_force
+
+    fig = Figure(figsize=(7.0, 5.2), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    for method, result in reversed(list(results.items())):  # the first method drawn last, on top
+        colour, label = METHOD_COLOURS[method], METHOD_LABELS[method]
+        top.plot(result.time, result.force_magnitude(), color=colour, lw=1.0, label=label)
+        bottom.plot(result.time, accumulated_force(result), color=colour, lw=1.5, label=label)
+        if peaks is not None and len(peaks.get(method, ())):
+            times = np.asarray(peaks[method])
+            values = np.interp(times, result.time, result.force_magnitude())
+            top.plot(times, values, "v", color=colour, ms=6)
+        pushes = [e["time"] for e in result.events if e["kind"] == "perturbation"]
+        for t in pushes:
+            top.axvline(t, color="0.5", ls=":", lw=1)
+    top.axhline(threshold, color="k", ls="--", lw=0.8)
+    top.set_ylabel("external force |h_ext| (N)")
+    top.legend(fontsize=8, loc="upper right")
+    bottom.set_ylabel("accumulated force (N·s)")
+    bottom.set_xlabel("time from the start of dressing (s)")
+    return fig
+
+
+def figure_6_generalizability(summaries: list, scenarios: tuple, methods: tuple) -> Figure:
+    """Fig 6: per scenario and method, boxplots of the mean force above 4 N (top) and of the steps above it (bottom).
+
+    Parameters
+    ----------
+    summaries : list of dict
+        Trial summaries of :func:`dressing.experiments.generalizability.run_sweep`.
+    scenarios, methods : tuple of str
+        Order of the groups and of the boxes within a group.
+    """
+    fig = Figure(figsize=(9.0, 5.6), layout="constrained")
+    axes = fig.subplots(2, 1, sharex=True)
+    width = 0.8 / len(methods)
+    for ax, metric, label in zip(axes, ("mean_force_above_4n", "steps_above_4n"),
+                                 ("mean force above 4 N (N)", "time steps above 4 N")):
+        for j, method in enumerate(methods):
+            data = [[s[metric] for s in summaries if s["scenario"] == sc and s["method"] == method]
+                    for sc in scenarios]
+            positions = np.arange(len(scenarios)) + (j - (len(methods) - 1) / 2) * width
+            ax.boxplot(data, positions=positions, widths=width * 0.9, patch_artist=True,
+                       boxprops={"facecolor": METHOD_COLOURS[method], "alpha": 0.6},
+                       medianprops={"color": "k"}, flierprops={"markersize": 3}, manage_ticks=False)
+        ax.set_ylabel(label)
+    axes[-1].set_xticks(np.arange(len(scenarios)), [f"{k + 1}\n{s}" for k, s in enumerate(scenarios)], fontsize=8)
+    axes[-1].set_xlabel("scenario")
+    handles = [Line2D([], [], color=METHOD_COLOURS[m], lw=6, alpha=0.6, label=METHOD_LABELS[m]) for m in methods]
+    fig.legend(handles=handles, loc="outside upper center", ncol=len(methods), fontsize=8, frameon=False)
+    return fig

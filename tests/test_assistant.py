@@ -1,4 +1,4 @@
-"""The dressing assistant on the simulated user, with no sudden move (issue 8, partial)."""
+"""The dressing assistant on the simulated user, with no sudden move (issue 8); the push is in test_experiments."""
 
 import subprocess
 import sys
@@ -28,6 +28,7 @@ def test_without_a_push_every_method_dresses_every_scenario(scenario, method):
     assert result.force_tracking_rmse() < 1.5
     phases = [e["detail"]["phase"] for e in result.events if e["kind"] == "phase"]
     assert phases == ["forearm", "upper_arm", "done"]
+    assert not [e for e in result.events if e["kind"] == "stalled"]  # every waypoint reached, none given up
 
 
 def test_same_seed_same_trial():

@@ -137,7 +137,7 @@ def test_capsules_lie_along_their_segments_not_at_the_joints(scene):
 
 
 # -------------------------------------------------------------------- muscles
-def test_motors_hold_the_arm_against_gravity_at_rest():
+def test_the_user_carries_the_arm_s_weight_and_the_motors_only_hold_the_posture():
     with Scene() as world:
         scenario = get_scenario("user3-shoulder")
         human = SimulatedUser(world, scenario)
@@ -145,8 +145,26 @@ def test_motors_hold_the_arm_against_gravity_at_rest():
         np.testing.assert_allclose(human.joint_positions(), scenario.rest_posture, atol=2e-3)
         tau, g = human.motor_torques(), human.gravity_torques()
         assert np.abs(g[1]) > 3.0  # the arm is heavy ...
-        np.testing.assert_allclose(tau, g, atol=0.05)  # ... and the motors carry it
-        assert np.all(np.abs(tau) <= human.torque_limits() + 1e-9)
+        assert np.abs(tau).max() < 0.05  # ... and its weight is carried apart from the motors
+        np.testing.assert_allclose(human.torque_limits(), scenario.strength.torque_bound("comfortable"))
+
+
+def test_a_relaxed_arm_is_lifted_as_easily_as_it_is_pushed_down():
+    def moved(newtons):
+        with Scene() as world:
+            human = SimulatedUser(world, get_scenario("user1-shoulder"))
+            human.hold(effort=0.01)
+            world.step(50)
+            start, hand_link = human.points()[3], human.segment_link("hand")
+            world.add_pre_step(lambda dt: pb.applyExternalForce(
+                human.arm, hand_link, [0.0, 0.0, newtons], human.points()[3].tolist(), pb.WORLD_FRAME,
+                physicsClientId=world.client))
+            world.step(100)
+            return human.points()[3][2] - start[2]
+
+    up, down = moved(3.0), moved(-3.0)
+    assert up > 0.05 and down < -0.05  # 3 N moves a relaxed arm either way ...
+    assert up == pytest.approx(-down, rel=0.3)  # ... about as far
 
 
 def test_arm_follows_a_sudden_move_within_its_speed_limit():
@@ -245,7 +263,7 @@ def test_the_brace_stops_a_pushed_arm():
 
         world.add_pre_step(fold)
         world.step(400)
-        assert 89.0 * DEG < human.joint_positions()[3] < 93.0 * DEG  # at the brace's 90° stop
+        assert 89.0 * DEG < human.joint_positions()[3] < 94.0 * DEG  # at the brace's 90° stop (it gives ~3°)
 
 
 def test_effort_levels():

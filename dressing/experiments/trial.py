@@ -13,14 +13,16 @@ read here for the evaluation only; the assistant never sees it.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
-from dressing.assistant import METHODS, AssistantConfig, DressingAssistant
+from dressing.assistant import METHODS, AssistantConfig, DressingAssistant, TickRecord
+from dressing.control import ControllerConfig
 from dressing.experiments.modeling import model_path
-from dressing.sim.baxter import Baxter, BaxterConfig, SEA_TORQUE_NOISE_STD
+from dressing.sim.baxter import Baxter, BaxterConfig, SEA_TORQUE_NOISE_STD, quat_to_matrix
 from dressing.sim.garment import Sleeve, SleeveConfig, contact_force_on, sleeve_placement
 from dressing.sim.human import (
     DRESSING_ORIENTATION,
@@ -40,6 +42,10 @@ from dressing.user_model import LatentUserModel
 FORCE_THRESHOLD = 4.0
 """The paper's 4 N: the force samples the metrics of Fig 6 count, N."""
 
+THREAD_CHECK_TICKS = 10
+"""Every this many ticks after the hand is reached, the evaluation checks that the arm is still through the
+opening (true arm pose); a trial whose arm left it fails, wherever the sleeve ends."""
+
 
 @dataclass(frozen=True)
 class TrialConfig:
@@ -50,9 +56,13 @@ class TrialConfig:
     time_limit : float
         Simulated seconds after which an unfinished trial fails.
     scene : SceneConfig
-        The world (physics step).
+        The world. In trials: physics at 100 Hz, one step per control tick,
+        and 10 solver iterations. Measured on the V-C trial (seed 0,
+        proposed) against 200 Hz and 20 iterations: the estimate follows the
+        contact force better (RMSE 4.0 N against 9.5 N), the peak is 18.5 N
+        against 21.9 N, and a trial runs about 1.5× faster.
     substeps : int
-        Physics steps per control tick (200 Hz physics, 100 Hz control).
+        Physics steps per control tick.
     camera_frames : int
         Skeleton frames averaged at initialisation (30 Hz camera).
     approach_distance : float
@@ -70,14 +80,19 @@ class TrialConfig:
     torque_noise : bool
         Simulated torque-sensor noise on (:data:`SEA_TORQUE_NOISE_STD`).
     max_joint_acceleration : float
-        Baxter's joint-controller ramp, rad/s² (:class:`BaxterConfig`).
+        Baxter's joint-controller ramp, rad/s² (:class:`BaxterConfig`); 12
+        in trials, so that the damper can reach the arm's speed within about
+        0.05 s of a push (with 2 rad/s² the V-C push peaks at 40.6 N against
+        18.5 N, seed 0, proposed).
     perturbation : PerturbationConfig
-        Speed and timing of the sudden move.
+        Speed and timing of the sudden move (peak joint speed 1.0 rad/s: the
+        V-C move of about 1 rad in 1.9 s, the hand reaching about 0.5 m/s).
     holding_effort : float
         Share of the user's strength (beyond gravity) with which the arm holds
         its posture while being dressed: relaxed, letting the garment guide it
         (0.01: a push of a few newtons moves the arm). The sudden move itself
-        uses the "comfortable" effort (0.3).
+        uses the "comfortable" effort (0.3); after it the user holds the new
+        posture as relaxed as before.
     sleeve : SleeveConfig
     trajectory : TrajectoryConfig
         Eq 8's bounds. The assistant measures d from the sleeve centre (its
@@ -86,25 +101,27 @@ class TrialConfig:
         dl = 0.05 m (ours; the paper measures d from a gripper touching the
         arm, hence its dr = arm radius).
     assistant : AssistantConfig
-        ``method`` is set by :func:`run_trial`.
+        ``method`` is set by :func:`run_trial`. The damper's D is 0.05
+        (m/s)/N: a 0.5 m/s arm is followed at 14 N.
     """
 
     time_limit: float = 60.0
-    scene: SceneConfig = field(default_factory=SceneConfig)
-    substeps: int = 2
+    scene: SceneConfig = field(default_factory=lambda: SceneConfig(time_step=0.01, solver_iterations=10))
+    substeps: int = 1
     camera_frames: int = 15
     approach_distance: float = 0.05
     perturbation_delay: float = 0.8
     settle_time: float = 0.3
     finish_time: float = 0.5
     torque_noise: bool = True
-    max_joint_acceleration: float = BaxterConfig.max_joint_acceleration
-    perturbation: PerturbationConfig = field(default_factory=PerturbationConfig)
+    max_joint_acceleration: float = 12.0
+    perturbation: PerturbationConfig = field(default_factory=lambda: PerturbationConfig(peak_speed=1.0))
     holding_effort: float = 0.01
     sleeve: SleeveConfig = field(default_factory=SleeveConfig)
     trajectory: TrajectoryConfig = field(default_factory=lambda: TrajectoryConfig(
         arm_radius=0.0, distance_bound=0.05, distance_bound_step=0.025, distance_bound_max=0.15))
-    assistant: AssistantConfig = field(default_factory=lambda: AssistantConfig(sleeve_offset=tuple(SLEEVE_OFFSET)))
+    assistant: AssistantConfig = field(default_factory=lambda: AssistantConfig(
+        sleeve_offset=tuple(SLEEVE_OFFSET), controller=ControllerConfig(damping=0.05)))
 
 
 @dataclass
@@ -129,11 +146,14 @@ class TrialResult:
     events : list of dict
         ``{"time", "kind", "detail"}``, from the assistant and the trial.
     success : bool
-        The sleeve is at the shoulder with the arm through it at the end.
+        The sleeve is at the shoulder with the arm through it at the end,
+        and the arm never left the opening after the hand was reached.
     failure : str or None
         Why the trial failed.
     duration : float
         Dressing time, s (first move to dressed, or to the failure).
+    simulated_time : float
+        Physics time the trial simulated, s (the settling before dressing included).
     skeleton : ndarray, shape (9,)
         What the camera reported at initialisation.
     final_posture : ndarray, shape (9,)
@@ -156,6 +176,7 @@ class TrialResult:
     success: bool
     failure: str | None
     duration: float
+    simulated_time: float
     skeleton: np.ndarray
     final_posture: np.ndarray
 
@@ -212,7 +233,8 @@ class TrialResult:
 
 
 def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
-              config: TrialConfig | None = None, model: LatentUserModel | None = None) -> TrialResult:
+              config: TrialConfig | None = None, model: LatentUserModel | None = None,
+              on_tick: Callable[[Scene, TickRecord], None] | None = None) -> TrialResult:
     """Dress the simulated user once.
 
     Parameters
@@ -228,6 +250,11 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
     model : LatentUserModel, optional
         The user model for ``method="proposed"``; by default the scenario's
         fitted model in ``data/models``.
+    on_tick : callable, optional
+        Called as ``on_tick(scene, record)`` after every control tick's
+        physics, e.g. to render frames (:mod:`dressing.experiments.snapshots`).
+        Given, Baxter is loaded with its visual meshes (1.2 s more); the
+        trial itself is the same.
 
     Returns
     -------
@@ -247,14 +274,15 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
     with Scene(config.scene) as scene:
         robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD if config.torque_noise else 0.0,
                                            seed=int(rng.integers(2**31)),
-                                           max_joint_acceleration=config.max_joint_acceleration))
+                                           max_joint_acceleration=config.max_joint_acceleration,
+                                           visual_shapes=on_tick is not None))
         user = SimulatedUser(scene, spec)
         user.hold(effort=config.holding_effort)
         camera = SkeletonCamera(user, np.random.default_rng(int(rng.integers(2**31))), CameraConfig())
         frames = [f for f in (camera.read() for _ in range(config.camera_frames)) if f is not None]
         skeleton = np.mean(frames, axis=0)
         hand, elbow = skeleton[:3], skeleton[3:6]
-        result = _Recorder(scenario, method, perturbation, seed, skeleton)
+        result = _Recorder(scenario, method, perturbation, seed, skeleton, config.assistant.sleeve_offset)
         for distance in (config.approach_distance, 0.0):
             approach = hand + distance * (hand - elbow) / np.linalg.norm(hand - elbow)
             start = follow_path(robot, approach[None, :], DRESSING_ORIENTATION, SLEEVE_OFFSET,
@@ -262,7 +290,7 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
             if start.reached:
                 break
         else:
-            return result.finish(user, None, "no robot configuration puts the sleeve on the hand")
+            return result.finish(scene, user, None, "no robot configuration puts the sleeve on the hand")
         robot.reset_arm("right", start.joint_positions[0])
         sleeve = Sleeve(robot, config.sleeve)
         scene.step(int(round(config.settle_time / scene.time_step)))
@@ -274,14 +302,21 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
         for _ in range(ticks):
             record = assistant.tick()
             scene.step(config.substeps)
-            contact = (contact_force_on(sleeve.body, user.arm, scene.client)
-                       + contact_force_on(robot.body, user.arm, scene.client))
-            result.log(assistant.time, record, contact)
+            contact = sleeve.contact_force(user.arm) + contact_force_on(robot.body, user.arm, scene.client)
+            result.log(record.time, record, contact)
+            if on_tick is not None:
+                on_tick(scene, record)
+            if (record.phase != "reach_hand" and result.threaded
+                    and len(result.rows["time"]) % THREAD_CHECK_TICKS == 0):
+                placement = sleeve_placement(record.sleeve_position, user.posture(), config.sleeve.inner_radius)
+                if not placement.threaded:
+                    result.threaded = False
+                    result.event(record.time, "arm_left_sleeve", distance=placement.distance)
             if perturbation is not None and perturb_at is None and record.phase == "forearm":
                 perturb_at = scene.time + config.perturbation_delay
             if perturb_at is not None and scene.time >= perturb_at:
                 relax_at = user.perturb(perturbation, config=config.perturbation).end
-                result.event(assistant.time, "perturbation", name=perturbation)
+                result.event(record.time, "perturbation", name=perturbation)
                 perturb_at = np.inf
             if scene.time >= relax_at:
                 user.follow(user.trajectory, effort=config.holding_effort)
@@ -292,25 +327,27 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
                     break
         result.events_from(assistant.events)
         if assistant.phase != "done":
-            return result.finish(user, sleeve, f"time limit {config.time_limit:.0f} s reached in phase "
+            return result.finish(scene, user, sleeve, f"time limit {config.time_limit:.0f} s reached in phase "
                                                f"{assistant.phase}")
-        return result.finish(user, sleeve, None)
+        return result.finish(scene, user, sleeve, None)
 
 
 class _Recorder:
     """Collects a trial's traces and builds its :class:`TrialResult`."""
 
-    def __init__(self, scenario, method, perturbation, seed, skeleton):
+    def __init__(self, scenario, method, perturbation, seed, skeleton, sleeve_offset):
         self.head = dict(scenario=scenario, method=method, perturbation=perturbation, seed=seed,
                          skeleton=np.asarray(skeleton, float))
+        self.offset = np.asarray(sleeve_offset, float)
+        self.threaded = True
         self.rows = {k: [] for k in ("time", "force_raw", "force_smoothed", "force_deadbanded", "contact_force",
-                                     "gripper", "sleeve", "phase")}
+                                     "orientation", "sleeve", "phase")}
         self.events: list[dict] = []
 
     def log(self, time, record, contact) -> None:
         for key, value in (("time", time), ("force_raw", record.force.raw), ("force_smoothed", record.force.smoothed),
                            ("force_deadbanded", record.force.deadbanded), ("contact_force", contact),
-                           ("gripper", record.gripper_position), ("sleeve", record.sleeve_position),
+                           ("orientation", record.orientation), ("sleeve", record.sleeve_position),
                            ("phase", record.phase)):
             self.rows[key].append(value)
 
@@ -321,20 +358,26 @@ class _Recorder:
         self.events = sorted(self.events + [{"time": e.time, "kind": e.kind, "detail": e.detail} for e in events],
                              key=lambda e: e["time"])
 
-    def finish(self, user, sleeve, failure) -> TrialResult:
+    def finish(self, scene, user, sleeve, failure) -> TrialResult:
         posture = user.posture()
         success = False
-        if sleeve is not None and failure is None:
+        if not self.threaded and failure is None:
+            left = next(e["time"] for e in self.events if e["kind"] == "arm_left_sleeve")
+            failure = f"the arm left the sleeve at {left:.2f} s"
+        elif sleeve is not None and failure is None:
             center, _ = sleeve.center_and_axis()
             placement = sleeve_placement(center, posture, sleeve.config.inner_radius)
-            success = placement.at_shoulder
+            success = bool(placement.at_shoulder)
             if not success:
                 failure = (f"not dressed: sleeve {placement.arc_length:.2f} m along the arm, "
                            f"{placement.distance:.3f} m off its axis")
-        arrays = {k: np.asarray(v, float).reshape(-1, 3) for k, v in self.rows.items() if k not in ("time", "phase")}
+        arrays = {k: np.asarray(v, float).reshape(-1, 3) for k, v in self.rows.items()
+                  if k not in ("time", "phase", "orientation")}
+        arrays["gripper"] = arrays["sleeve"] - np.array([quat_to_matrix(q) @ self.offset
+                                                         for q in self.rows["orientation"]]).reshape(-1, 3)
         arrays.update(time=np.asarray(self.rows["time"], float), phase=list(self.rows["phase"]))
         phase = np.asarray(arrays["phase"])
         moving = np.flatnonzero((phase == "forearm") | (phase == "upper_arm"))
         duration = float(arrays["time"][moving[-1]] - arrays["time"][moving[0]]) if moving.size else 0.0
         return TrialResult(**self.head, **arrays, events=self.events, success=success, failure=failure,
-                           duration=duration, final_posture=posture)
+                           duration=duration, simulated_time=scene.time, final_posture=posture)

@@ -18,6 +18,7 @@ an external force (simulation notes in ``PAPER_NOTES.md``).
 from __future__ import annotations
 
 import importlib.metadata
+import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -80,12 +81,17 @@ class BaxterConfig:
         ``positionGain``: the fraction of the error corrected per step). The
         motors track the integral of the velocity set-point, so a still
         command holds the arm where it is instead of letting it creep.
+    visual_shapes : bool
+        Load the URDF's visual meshes (needed only for images). Parsing them
+        takes about 1.2 s of the 1.25 s a load costs; the physics is the
+        same without them.
     """
 
     torque_noise_std: float | tuple[float, ...] = 0.0
     seed: int = 0
     max_joint_acceleration: float | None = 2.0
     position_gain: float = 0.05
+    visual_shapes: bool = True
 
 
 SEA_TORQUE_NOISE_STD = (0.5, 0.5, 0.5, 0.5, 0.1, 0.1, 0.1)
@@ -118,6 +124,8 @@ class Baxter:
 
     def __init__(self, scene: Scene, config: BaxterConfig | None = None):
         self.scene = scene
+        self._positions_step = None
+        self._points_in_wrist: dict[tuple, np.ndarray] = {}
         self.config = config or BaxterConfig()
         c = self.client = scene.client
         share = baxter_share_dir()
@@ -126,7 +134,8 @@ class Baxter:
             self.body = pb.loadURDF(
                 str(share / URDF_IN_SHARE),
                 useFixedBase=True,
-                flags=pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MERGE_FIXED_LINKS,
+                flags=(pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MERGE_FIXED_LINKS
+                       | (0 if self.config.visual_shapes else pb.URDF_IGNORE_VISUAL_SHAPES)),
                 physicsClientId=c,
             )
         self._joint_index: dict[str, int] = {}
@@ -251,7 +260,7 @@ class Baxter:
         arm = self._check_arm(arm)
         qdot = self._check_vector(qdot, "qdot")
         qddot = self._check_vector(qddot, "qddot")
-        q_all = [s[0] for s in pb.getJointStates(self.body, self._movable, physicsClientId=self.client)]
+        q_all = self._movable_positions()
         v_all = np.zeros(len(self._movable))
         a_all = np.zeros(len(self._movable))
         v_all[self._arm_dofs[arm]] = qdot
@@ -305,7 +314,7 @@ class Baxter:
             The point in the gripper frame, m; the endpoint by default.
         """
         arm = self._check_arm(arm)
-        q_all = [s[0] for s in pb.getJointStates(self.body, self._movable, physicsClientId=self.client)]
+        q_all = self._movable_positions()
         zeros = [0.0] * len(q_all)
         lin, ang = pb.calculateJacobian(self.body, self._gripper_link[arm], self._point_in_wrist(arm, offset).tolist(),
                                         q_all, zeros, zeros, physicsClientId=self.client)
@@ -342,7 +351,10 @@ class Baxter:
         position, rotation = self._gripper_in_wrist[arm]
         if offset is None:
             return position
-        return position + quat_to_matrix(rotation) @ self._check_vector(offset, "offset", 3)
+        key = (arm, tuple(self._check_vector(offset, "offset", 3).tolist()))
+        if key not in self._points_in_wrist:
+            self._points_in_wrist[key] = position + quat_to_matrix(rotation) @ np.array(key[1])
+        return self._points_in_wrist[key]
 
     # --------------------------------------------------------------- command
     def command_velocities(self, arm: str, qdot: np.ndarray) -> np.ndarray:
@@ -390,6 +402,7 @@ class Baxter:
         q = self._check_vector(q, "q")
         for j, qj in zip(self._arm_joints[arm], q):
             pb.resetJointState(self.body, j, float(qj), 0.0, physicsClientId=self.client)
+        self._positions_step = None
         self._command[arm] = np.zeros(7)
         self._setpoint[arm] = np.zeros(7)
         self._setpoint_accel[arm] = np.zeros(7)
@@ -439,6 +452,13 @@ class Baxter:
                                      forces=[0.0] * len(free), physicsClientId=self.client)
 
     # ---------------------------------------------------------------- checks
+    def _movable_positions(self) -> list[float]:
+        """Positions of all movable joints, read once per physics step (the Jacobian and the dynamics share them)."""
+        if self._positions_step != self.scene.steps:
+            self._positions = [s[0] for s in pb.getJointStates(self.body, self._movable, physicsClientId=self.client)]
+            self._positions_step = self.scene.steps
+        return self._positions
+
     def _states(self, arm: str):
         return pb.getJointStates(self.body, self._arm_joints[self._check_arm(arm)], physicsClientId=self.client)
 
@@ -453,7 +473,7 @@ class Baxter:
         v = np.asarray(v, dtype=float)
         if v.shape != (size,):
             raise ValueError(f"{name} must have shape ({size},), got {v.shape}")
-        if not np.all(np.isfinite(v)):
+        if not math.isfinite(float(v @ v)) and not np.isfinite(v).all():
             raise ValueError(f"{name} has non-finite entries at indices {np.flatnonzero(~np.isfinite(v)).tolist()}")
         return v
 
@@ -505,8 +525,8 @@ def fixed_offset(urdf: Path, link: str, ancestor: str) -> tuple[np.ndarray, np.n
 
 def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product ``a ⊗ b`` of quaternions in xyzw order, shape (4,)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
+    ax, ay, az, aw = np.asarray(a, float).tolist()
+    bx, by, bz, bw = np.asarray(b, float).tolist()
     return np.array([aw * bx + ax * bw + ay * bz - az * by,
                      aw * by - ax * bz + ay * bw + az * bx,
                      aw * bz + ax * by - ay * bx + az * bw,
@@ -520,7 +540,7 @@ def quat_conjugate(q: np.ndarray) -> np.ndarray:
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrix (3, 3) of a unit quaternion in xyzw order."""
-    x, y, z, w = q
+    x, y, z, w = np.asarray(q, float).tolist()
     return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])

@@ -1,9 +1,11 @@
 """The sleeve opening held by Baxter's right gripper (Section IV-A).
 
-The armhole of the sleeveless jacket is a rigid ring of capsules fixed to the
-gripper with a pybullet fixed constraint, so that every contact between the
-ring and the user's arm reaches the robot's joint torques through the physics
-(and eq 2 sees it); nothing injects a force by hand. The gripper holds the
+The armhole of the sleeveless jacket is a ring of capsules with soft contacts
+(the fabric's give) inside a second, invisible ring with rigid contacts (the
+fabric pulled taut), both fixed to the gripper with pybullet fixed
+constraints, so that every contact between the rings and the user's arm
+reaches the robot's joint torques through the physics (and eq 2 sees it);
+nothing injects a force by hand. The gripper holds the
 ring by its edge: its centre sits at :attr:`SleeveConfig.offset` from the
 gripper endpoint, which is the controller's task point.
 
@@ -49,6 +51,18 @@ class SleeveConfig:
         Coulomb friction coefficient of the ring: low, 0.05, since cloth
         slides over skin under the light loads of dressing, where a rigid
         ring with pybullet's default 0.5 drags along the arm.
+    contact_stiffness : float
+        Stiffness of the ring's contacts, N/m: the give of the armhole's
+        fabric (ours: 300 N/m, 10 N at 3 cm). A stiff ring makes the arm's
+        impact a spike that no damper can yield to within a control tick,
+        and closes an unstable loop with the damper (measured: a 2000 N/m
+        ring chattered between 5 and 45 N during a push).
+    contact_damping : float
+        Damping of those contacts, N·s/m (ours: 50).
+    slack : float
+        How far the fabric gives before it is taut, m: the taut ring's inner
+        surface lies this far beyond the soft one's (ours: 0.03 m, 9 N of
+        soft contact before the firm one).
     """
 
     inner_radius: float = 0.10
@@ -58,10 +72,18 @@ class SleeveConfig:
     offset: tuple[float, float, float] = tuple(SLEEVE_OFFSET)
     axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
     friction: float = 0.05
+    contact_stiffness: float = 300.0
+    contact_damping: float = 50.0
+    slack: float = 0.03
 
     def __post_init__(self):
         if not (self.inner_radius > 0 and self.thickness > 0 and self.mass > 0):
             raise ValueError("inner_radius, thickness and mass must be > 0")
+        if not self.slack > 0:
+            raise ValueError(f"slack must be > 0, got {self.slack!r}")
+        if not (self.contact_stiffness > 0 and self.contact_damping >= 0):
+            raise ValueError(f"contact_stiffness must be > 0 and contact_damping >= 0, got "
+                             f"{self.contact_stiffness!r}, {self.contact_damping!r}")
         if self.segments < 6:
             raise ValueError(f"segments must be >= 6, got {self.segments}")
         if not np.isclose(np.linalg.norm(self.axis), 1.0):
@@ -69,7 +91,14 @@ class SleeveConfig:
 
 
 class Sleeve:
-    """The sleeve opening as a ring of capsules fixed to a Baxter gripper.
+    """The sleeve opening as two concentric rings of capsules fixed to a Baxter gripper.
+
+    The inner ring is the fabric: its contacts are soft
+    (:attr:`SleeveConfig.contact_stiffness`). The outer ring, ``slack``
+    beyond it, is the fabric pulled taut: rigid contacts, invisible, so that
+    an arm that has pressed the fabric out by ``slack`` meets a firm opening
+    and cannot pass through the rim (a soft ring alone let a sudden move push
+    the arm out through it).
 
     Parameters
     ----------
@@ -80,45 +109,63 @@ class Sleeve:
     Attributes
     ----------
     body : int
-        pybullet body id of the ring.
+        pybullet body id of the (soft) ring.
+    taut : int
+        pybullet body id of the taut ring.
+    bodies : tuple of int
+        Both.
     """
 
     def __init__(self, robot: Baxter, config: SleeveConfig | None = None, arm: str = "right"):
         self.robot, self.arm = robot, arm
         self.config = cfg = config or SleeveConfig()
         c = robot.client
+        ring = self._ring(cfg.inner_radius, cfg.thickness, visible=True)
+        taut = self._ring(cfg.inner_radius + cfg.slack, cfg.thickness, visible=False)
+        start, orientation = robot.task_pose(arm, np.asarray(cfg.offset))
+        link, parent_pos, parent_rot = robot.attachment_frame(arm, np.asarray(cfg.offset))
+        self.bodies = ()
+        for (shape, visual), mass in ((ring, cfg.mass / 2), (taut, cfg.mass / 2)):
+            body = pb.createMultiBody(mass, shape, visual, start.tolist(), orientation.tolist(), physicsClientId=c)
+            constraint = pb.createConstraint(robot.body, link, body, -1, pb.JOINT_FIXED, [0, 0, 0],
+                                             parent_pos.tolist(), [0, 0, 0], parent_rot.tolist(),
+                                             physicsClientId=c)
+            pb.changeConstraint(constraint, maxForce=1e4, physicsClientId=c)
+            pb.changeDynamics(body, -1, lateralFriction=cfg.friction, physicsClientId=c)
+            for j in range(-1, pb.getNumJoints(robot.body, physicsClientId=c)):
+                pb.setCollisionFilterPair(robot.body, body, j, -1, 0, physicsClientId=c)
+            self.bodies += (body,)
+        self.body, self.taut = self.bodies
+        pb.changeDynamics(self.body, -1, contactStiffness=cfg.contact_stiffness, contactDamping=cfg.contact_damping,
+                          physicsClientId=c)
+        pb.setCollisionFilterPair(self.body, self.taut, -1, -1, 0, physicsClientId=c)
+
+    def _ring(self, inner_radius: float, thickness: float, visible: bool) -> tuple[int, int]:
+        """Collision and visual shapes (ids) of a ring of capsules about the opening's axis, in the ring's frame."""
+        cfg, c = self.config, self.robot.client
         axis = np.asarray(cfg.axis, float)
         u = np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0])
         u /= np.linalg.norm(u)
         v = np.cross(axis, u)
-        radius = cfg.inner_radius + cfg.thickness / 2
+        radius = inner_radius + thickness / 2
         length = 2 * radius * np.tan(np.pi / cfg.segments)
         positions, orientations = [], []
         for k in range(cfg.segments):
             phi = 2 * np.pi * k / cfg.segments
             radial = np.cos(phi) * u + np.sin(phi) * v
-            tangent = np.cross(axis, radial)
             positions.append((radius * radial).tolist())
-            orientations.append(quat_z_to(tangent).tolist())
+            orientations.append(quat_z_to(np.cross(axis, radial)).tolist())
         n = cfg.segments
-        shape = pb.createCollisionShapeArray([pb.GEOM_CAPSULE] * n, radii=[cfg.thickness / 2] * n,
-                                             lengths=[length] * n, collisionFramePositions=positions,
+        shape = pb.createCollisionShapeArray([pb.GEOM_CAPSULE] * n, radii=[thickness / 2] * n, lengths=[length] * n,
+                                             collisionFramePositions=positions,
                                              collisionFrameOrientations=orientations, physicsClientId=c)
-        visual = pb.createVisualShapeArray([pb.GEOM_CAPSULE] * n, radii=[cfg.thickness / 2] * n,
-                                           lengths=[length] * n, visualFramePositions=positions,
-                                           visualFrameOrientations=orientations,
-                                           rgbaColors=[[0.15, 0.35, 0.8, 1.0]] * n, physicsClientId=c)
-        start, orientation = robot.task_pose(arm, np.asarray(cfg.offset))
-        self.body = pb.createMultiBody(cfg.mass, shape, visual, start.tolist(), orientation.tolist(),
-                                       physicsClientId=c)
-        link, parent_pos, parent_rot = robot.attachment_frame(arm, np.asarray(cfg.offset))
-        self.constraint = pb.createConstraint(robot.body, link, self.body, -1, pb.JOINT_FIXED, [0, 0, 0],
-                                              parent_pos.tolist(), [0, 0, 0], parent_rot.tolist(),
-                                              physicsClientId=c)
-        pb.changeConstraint(self.constraint, maxForce=1e4, physicsClientId=c)
-        pb.changeDynamics(self.body, -1, lateralFriction=cfg.friction, physicsClientId=c)
-        for j in range(-1, pb.getNumJoints(robot.body, physicsClientId=c)):
-            pb.setCollisionFilterPair(robot.body, self.body, j, -1, 0, physicsClientId=c)
+        visual = -1
+        if visible:
+            visual = pb.createVisualShapeArray([pb.GEOM_CAPSULE] * n, radii=[thickness / 2] * n,
+                                               lengths=[length] * n, visualFramePositions=positions,
+                                               visualFrameOrientations=orientations,
+                                               rgbaColors=[[0.15, 0.35, 0.8, 1.0]] * n, physicsClientId=c)
+        return shape, visual
 
     @property
     def offset(self) -> np.ndarray:
@@ -131,8 +178,8 @@ class Sleeve:
         return position, quat_to_matrix(orientation) @ np.asarray(self.config.axis, float)
 
     def contact_force(self, body: int) -> np.ndarray:
-        """Total contact force (3,) N, base frame, that ``body`` applies on the ring in the last step."""
-        return contact_force_on(self.body, body, self.robot.client)
+        """Total contact force (3,) N, base frame, that ``body`` applies on both rings in the last step."""
+        return sum(contact_force_on(ring, body, self.robot.client) for ring in self.bodies)
 
 
 def contact_force_on(body_a: int, body_b: int, client: int) -> np.ndarray:

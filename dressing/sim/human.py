@@ -47,6 +47,7 @@ shoulder points of eq 5.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -316,8 +317,8 @@ class Strength:
     Attributes
     ----------
     max_torque : tuple of 4 floats
-        Maximal voluntary joint torques beyond what holding the arm against
-        gravity takes, N·m, in :data:`ARM_JOINT_NAMES` order.
+        Maximal voluntary joint torques beyond carrying the arm's weight,
+        N·m, in :data:`ARM_JOINT_NAMES` order.
     comfortable_fraction : float
         Fraction of ``max_torque`` a user puts into an everyday or sudden
         move, and holds a posture with: 0.3 (ours; sustained efforts above
@@ -772,6 +773,8 @@ class JointTrajectory:
 
     def evaluate(self, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
         """Joint angles (..., 4) rad and velocities (..., 4) rad/s at times ``t`` (...) s."""
+        if isinstance(t, float) and self.times.size > 1:
+            return self._evaluate_at(t)
         t = np.asarray(t, float)
         if self.times.size == 1:
             q = np.broadcast_to(self.positions[0], t.shape + (4,)).copy()
@@ -786,6 +789,17 @@ class JointTrajectory:
         outside = (t < self.times[0]) | (t > self.times[-1])
         qdot[outside] = 0.0
         return q, qdot
+
+    def _evaluate_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`evaluate` at one time, in scalar arithmetic (the simulated user calls it every step)."""
+        times = self.times
+        k = min(max(bisect.bisect_right(times, t) - 1, 0), times.size - 2)
+        t0, duration = float(times[k]), float(times[k + 1] - times[k])
+        s = min(max((t - t0) / duration, 0.0), 1.0)
+        q0, delta = self.positions[k], self.positions[k + 1] - self.positions[k]
+        inside = times[0] <= t <= times[-1]
+        speed = 30.0 * s * s * (1.0 - s) ** 2 / duration if inside else 0.0
+        return q0 + (s**3 * (10.0 - 15.0 * s + 6.0 * s * s)) * delta, speed * delta
 
     def then(self, other: JointTrajectory) -> JointTrajectory:
         """This trajectory up to ``other``'s start, then ``other`` (the knots of this one before it)."""
@@ -927,7 +941,7 @@ def random_motion(scenario: Scenario, duration: float, rng: np.random.Generator,
 
 # -------------------------------------------------------------- perturbations
 PERTURBATION_TARGETS = {
-    "move_to_fixed": (70.0 * DEG, 45.0 * DEG, -40.0 * DEG, 90.0 * DEG),
+    "move_to_fixed": (60.0 * DEG, 40.0 * DEG, -20.0 * DEG, 45.0 * DEG),
     "grasp_bottle": (60.0 * DEG, 30.0 * DEG, -20.0 * DEG, 20.0 * DEG),
     "scratch": (70.0 * DEG, 60.0 * DEG, -40.0 * DEG, 135.0 * DEG),
 }
@@ -936,8 +950,10 @@ ranges (ours). All three swing the arm forwards, towards the robot, so the arm
 pushes the sleeve and the gripper in front of it:
 
 * ``"move_to_fixed"``: the V-C move, the arm brought forwards to a fixed
-  posture in front of the chest (plane of elevation 70°, elevation 45°,
-  elbow bent to 90°);
+  posture in front of the chest (plane of elevation 60°, elevation 40°,
+  elbow bent to 45°; measured with the elbow bent to 90°, the sleeve, held
+  at a fixed orientation and unable to turn the corner, stuck at the elbow
+  in 36 of the 90 V-D trials);
 * ``"grasp_bottle"``: reaching forwards and down to a bottle on a low table
   (elbow opened to 20°, upper arm lowered to 30°: the hand 0.37 m in front
   of the trunk at seat level);
@@ -1133,12 +1149,18 @@ class SimulatedUser:
     keep clear of it, :func:`body_clearance`); it collides with everything
     else.
 
-    Every physics step the arm's motors track the commanded
-    :class:`JointTrajectory` (position and velocity) with POSITION_CONTROL,
-    each joint's torque bounded by what holding the arm against gravity takes,
-    |g(q)|, plus the effort level's share of the user's strength, and its
-    speed by :attr:`Strength.max_speed`. A blocked arm therefore presses with
-    a force set by its strength, and a stronger push moves it.
+    Every physics step the user carries the arm's weight: an upward force
+    m·g at each link's centre of mass cancels gravity (the 1 g shoulder
+    links, whose centres lie on the joint axes, aside), as a person
+    holds up a relaxed arm without resisting a move in any direction. On top
+    of that the arm's motors track the commanded :class:`JointTrajectory`
+    (position and velocity) with POSITION_CONTROL, each joint's torque
+    bounded by the effort level's share of the user's strength and its speed
+    by :attr:`Strength.max_speed`. A blocked arm therefore presses with a
+    force set by its strength, and a stronger push moves it. (Motors bounded
+    by |g(q)| plus that share, the earlier model, resisted a lift by up to
+    twice the arm's weight: a relaxed arm being dressed held the sleeve back
+    at about 4 N.)
 
     Parameters
     ----------
@@ -1162,7 +1184,12 @@ class SimulatedUser:
                               linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
                               physicsClientId=self.client)
         self._trajectory = JointTrajectory.hold(scenario.rest_posture)
-        self._effort = "comfortable"
+        self._strength_bound = scenario.strength.torque_bound("comfortable")
+        self._last_command = None
+        self._links = list(range(pb.getNumJoints(self.arm, physicsClientId=self.client)))
+        masses = {link: pb.getDynamicsInfo(self.arm, link, physicsClientId=self.client)[0] for link in self._links}
+        self._links = [link for link in self._links if masses[link] > INTERMEDIATE_LINK_MASS]
+        self._weights = [[0.0, 0.0, -scene.config.gravity * masses[link]] for link in self._links]
         self.reset(scenario.rest_posture)
         scene.add_pre_step(self._drive)
 
@@ -1284,14 +1311,14 @@ class SimulatedUser:
         trajectory : JointTrajectory
             Its knots must lie within the scenario's ranges.
         effort : {"comfortable", "max"}, float or sequence of 4 floats
-            Share of the user's strength the motors may use beyond gravity
+            Share of the user's strength the motors may use (the weight is carried apart)
             (:meth:`Strength.torque_bound`).
         """
         if not np.all(self.scenario.ranges.contains(trajectory.positions, tolerance=1e-9)):
             raise ValueError(f"trajectory leaves the joint ranges of {self.scenario.name}")
-        self.scenario.strength.torque_bound(effort)  # refuses an unknown effort level
+        self._strength_bound = self.scenario.strength.torque_bound(effort)
         self._trajectory = trajectory
-        self._effort = effort
+        self._last_command = None
 
     def hold(self, q: np.ndarray | None = None, effort: str | float | tuple[float, ...] = "comfortable") -> None:
         """Hold ``q`` (4,) rad (the current posture by default)."""
@@ -1328,12 +1355,20 @@ class SimulatedUser:
         return self._trajectory
 
     def torque_limits(self) -> np.ndarray:
-        """The motors' current torque bounds, N·m, shape (4,): |g(q)| plus the effort's share of strength."""
-        return np.abs(self.gravity_torques()) + self.scenario.strength.torque_bound(self._effort)
+        """The motors' current torque bounds, N·m, shape (4,): the effort's share of strength."""
+        return self._strength_bound.copy()
 
     def _drive(self, dt: float) -> None:
+        c = self.client
+        states = pb.getLinkStates(self.arm, self._links, physicsClientId=c)
+        for link, state, weight in zip(self._links, states, self._weights):
+            pb.applyExternalForce(self.arm, link, weight, state[0], pb.WORLD_FRAME, physicsClientId=c)
         q_ref, qdot_ref = self._trajectory.evaluate(self.scene.time + dt)
-        forces = self.torque_limits()
+        forces = self._strength_bound
+        command = (q_ref.tolist(), qdot_ref.tolist(), forces.tolist())
+        if command == self._last_command:  # holding still: the motors keep the command they have
+            return
+        self._last_command = command
         speed = self.scenario.strength.max_speed
         for j in range(4):
             pb.setJointMotorControl2(self.arm, j, pb.POSITION_CONTROL, targetPosition=float(q_ref[j]),

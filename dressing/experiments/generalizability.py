@@ -1,0 +1,180 @@
+"""Section V-D: the generalizability sweep (Fig 6, the rank-sum tests).
+
+Six scenarios (four users; elbow, shoulder and elbow+shoulder limitations)
+× three methods × five trials = 90 trials, each with its own seed, each user
+with the model fitted to the scenario's own recording (``data/models``). Every
+trial follows the V-C protocol: the user moves suddenly to a fixed posture
+while the forearm is being dressed. Over the force samples above 4 N of each
+trial: the mean intensity and the number of time steps (Fig 6); Wilcoxon
+rank-sum tests over all trials, proposed against each ablation.
+
+Trials run in parallel with joblib; each trial's summary is written to
+``<out>/trials/<scenario>__<method>__<k>.json`` as soon as it finishes, so an
+interrupted sweep resumes where it stopped. A summary records a fingerprint
+of what it was run with (:func:`config_fingerprint`); one run with another
+configuration, code or model is run again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from joblib import Parallel, delayed
+from scipy.stats import ranksums
+from tqdm.auto import tqdm
+
+from dressing.assistant import METHODS
+from dressing.experiments.hierarchical_control import PERTURBATION, force_peaks
+from dressing.experiments.modeling import MODEL_DIR
+from dressing.experiments.trial import TrialConfig, run_trial
+from dressing.sim.human import DRESSING_SCENARIOS
+
+TRIALS_PER_METHOD = 5
+"""Trials per scenario and method (the paper's five)."""
+
+METRICS = ("mean_force_above_4n", "steps_above_4n")
+"""Fig 6's two metrics, top and bottom."""
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial of the sweep: scenario, method, index k in 0..4 and its seed."""
+
+    scenario: str
+    method: str
+    k: int
+
+    @property
+    def seed(self) -> int:
+        """Own seed of the trial: distinct for every scenario, method and k."""
+        return 10_000 + 100 * DRESSING_SCENARIOS.index(self.scenario) + 10 * METHODS.index(self.method) + self.k
+
+    @property
+    def name(self) -> str:
+        return f"{self.scenario}__{self.method}__{self.k}"
+
+
+def sweep_specs(trials: int = TRIALS_PER_METHOD, scenarios=DRESSING_SCENARIOS) -> list[TrialSpec]:
+    """The sweep's trials, scenario-major."""
+    return [TrialSpec(s, m, k) for s in scenarios for m in METHODS for k in range(trials)]
+
+
+def config_fingerprint(config: TrialConfig) -> str:
+    """A short hash of what a trial depends on: a summary with another fingerprint is stale.
+
+    It covers the trial configuration (its repr), the source of the
+    ``dressing`` package and the scenario models in ``data/models``, so a
+    change to any of them runs the trials again.
+    """
+    digest = hashlib.sha256(repr(config).encode())
+    package = Path(__file__).resolve().parents[1]
+    for path in sorted(package.rglob("*.py")) + sorted(MODEL_DIR.glob("*.npz")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def run_one(spec: TrialSpec, folder: Path, config: TrialConfig) -> dict:
+    """Run one trial and write its summary atomically; returns the summary."""
+    result = run_trial(spec.scenario, spec.method, PERTURBATION, spec.seed, config)
+    summary = {"scenario": spec.scenario, "method": spec.method, "k": spec.k, "seed": spec.seed,
+               "perturbation": PERTURBATION, "config": config_fingerprint(config),
+               "success": bool(result.success), "failure": result.failure, "duration_s": result.duration,
+               **result.metrics(), "force_peaks": int(force_peaks(result).size),
+               "force_tracking_rmse_n": result.force_tracking_rmse(),
+               "events": [e for e in result.events if e["kind"] not in ("push_start", "push_end", "controller")]}
+    path = folder / f"{spec.name}.json"
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(summary, indent=1))
+    tmp.replace(path)
+    return summary
+
+
+def load_summary(path: Path, fingerprint: str) -> dict | None:
+    """A trial summary if the file holds one run with ``fingerprint``; None if missing, unreadable or stale."""
+    try:
+        summary = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(summary, dict) or summary.get("config") != fingerprint:
+        return None
+    return summary
+
+
+def run_sweep(folder: Path, trials: int = TRIALS_PER_METHOD, scenarios=DRESSING_SCENARIOS, jobs: int = -1,
+              config: TrialConfig | None = None, progress: bool = True) -> list[dict]:
+    """Run (or resume) the V-D sweep.
+
+    Parameters
+    ----------
+    folder : Path
+        Where the per-trial summaries go (created if missing).
+    trials : int
+        Trials per scenario and method (5 in the paper; fewer for a smoke run).
+    scenarios : sequence of str
+    jobs : int
+        joblib workers; -1 (default) uses every core.
+    config : TrialConfig, optional
+    progress : bool
+        Show a tqdm progress bar.
+
+    Returns
+    -------
+    list of dict
+        One summary per trial, in :func:`sweep_specs` order.
+    """
+    config = config or TrialConfig()
+    fingerprint = config_fingerprint(config)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    specs = sweep_specs(trials, scenarios)
+    done = {spec: load_summary(folder / f"{spec.name}.json", fingerprint) for spec in specs}
+    todo = [spec for spec in specs if done[spec] is None]
+    bar = tqdm(total=len(specs), initial=len(specs) - len(todo), desc="V-D trials", disable=not progress)
+    if todo:
+        runner = Parallel(n_jobs=jobs, return_as="generator_unordered")
+        for summary in runner(delayed(run_one)(spec, folder, config) for spec in todo):
+            done[TrialSpec(summary["scenario"], summary["method"], summary["k"])] = summary
+            bar.update()
+    bar.close()
+    return [done[spec] for spec in specs]
+
+
+def rank_sum_tests(summaries: list[dict]) -> dict[str, float]:
+    """Wilcoxon rank-sum p-values (two-sided, :func:`scipy.stats.ranksums`) over all trials.
+
+    Returns
+    -------
+    dict
+        ``p_<metric short>_proposed_vs_<ablation>`` for both metrics and both
+        ablations: ``p_mean_force_...`` and ``p_steps_...``.
+    """
+    values = {m: {metric: [s[metric] for s in summaries if s["method"] == m] for metric in METRICS}
+              for m in METHODS}
+    out = {}
+    for short, metric in (("mean_force", "mean_force_above_4n"), ("steps", "steps_above_4n")):
+        for other in METHODS[1:]:
+            out[f"p_{short}_proposed_vs_{other}"] = float(ranksums(values["proposed"][metric],
+                                                                   values[other][metric]).pvalue)
+    return out
+
+
+def sweep_figures(summaries: list[dict]) -> dict:
+    """The V-D figures for ``results.json``: success, medians per method, the p-values, failures."""
+    medians = {metric: {m: float(np.median([s[metric] for s in summaries if s["method"] == m]))
+                        for m in METHODS} for metric in METRICS}
+    return {
+        "trials": len(summaries),
+        "success_trials": int(sum(s["success"] for s in summaries)),
+        "success_dressed": all(s["success"] for s in summaries),
+        "median_mean_force_n": medians["mean_force_above_4n"],
+        "median_steps_above_4n": medians["steps_above_4n"],
+        **rank_sum_tests(summaries),
+        "failures": [f"{s['scenario']}/{s['method']}/{s['k']}: {s['failure']}" for s in summaries
+                     if not s["success"]],
+    }
+

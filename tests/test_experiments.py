@@ -1,0 +1,117 @@
+"""Experiments V-C and V-D: the push, the peaks, the sweep's resume and the rank-sum tests (issues 8, 9)."""
+
+import json
+
+import numpy as np
+import pytest
+from scipy.stats import ranksums
+
+from dressing.assistant import METHODS
+from dressing.experiments.generalizability import (
+    TrialSpec,
+    config_fingerprint,
+    load_summary,
+    rank_sum_tests,
+    run_sweep,
+    sweep_figures,
+    sweep_specs,
+)
+from dressing.experiments.hierarchical_control import accumulated_force, force_peaks, run_control_experiment
+from dressing.experiments.trial import TrialConfig, TrialResult
+
+
+@pytest.fixture(scope="module")
+def control():
+    return run_control_experiment(seed=0)
+
+
+def test_vc_every_method_dresses_the_pushed_user(control):
+    for method, result in control.items():
+        assert result.success, (method, result.failure)
+        assert any(e["kind"] == "perturbation" for e in result.events)
+
+
+def test_vc_proposed_yields_below_20_n_and_position_control_presses_harder(control):
+    peaks = {method: result.metrics()["peak_force_n"] for method, result in control.items()}
+    assert peaks["proposed"] <= 20.0
+    assert peaks["no_high_priority"] > peaks["proposed"] + 2.0
+    means = {method: result.metrics()["mean_force_above_4n"] for method, result in control.items()}
+    assert means["no_high_priority"] > means["proposed"]
+
+
+def test_vc_without_the_online_update_the_arm_is_hit_again(control):
+    assert force_peaks(control["no_online_update"]).size >= 2
+    assert force_peaks(control["proposed"]).size < force_peaks(control["no_online_update"]).size
+
+
+def test_vc_the_estimate_follows_the_contact_force(control):
+    for method, result in control.items():
+        assert result.force_tracking_rmse() < 5.0, method
+        window = result.dressing_window()
+        estimate, contact = result.force_magnitude()[window], np.linalg.norm(result.contact_force[window], axis=1)
+        assert np.corrcoef(estimate, contact)[0, 1] > 0.8, method
+
+
+def _synthetic(force: np.ndarray, dt: float = 0.01) -> TrialResult:
+    n = force.size
+    vectors = np.zeros((n, 3))
+    vectors[:, 0] = force
+    return TrialResult("s", "proposed", None, 0, np.arange(n) * dt, vectors, vectors, vectors, vectors,
+                       np.zeros((n, 3)), np.zeros((n, 3)), ["forearm"] * n, [], True, None, 1.0, n * dt,
+                       np.zeros(9), np.zeros(9))
+
+
+def test_force_peaks_count_the_collisions_the_robot_registers():
+    t = np.arange(0, 10, 0.01)
+    two = 2.0 + 15 * np.exp(-((t - 2) / 0.2) ** 2) + 10 * np.exp(-((t - 6) / 0.2) ** 2)
+    np.testing.assert_allclose(force_peaks(_synthetic(two)), [2.0, 6.0], atol=0.02)
+    below = 2.0 + 1.9 * np.exp(-((t - 2) / 0.2) ** 2)  # 3.9 N: below the deadband
+    assert force_peaks(_synthetic(below)).size == 0
+    flicker = np.where((t > 3) & (t < 3.3) & (np.arange(t.size) % 20 < 5), 12.0, 1.0)  # one bouncing contact
+    assert force_peaks(_synthetic(flicker)).size == 1
+    blip = np.where((t > 5) & (t < 5.03), 9.0, 1.0)  # 30 ms: noise
+    assert force_peaks(_synthetic(blip)).size == 0
+
+
+def test_accumulated_force_is_the_integral_over_the_dressing_window():
+    result = _synthetic(np.full(101, 5.0))
+    assert accumulated_force(result)[-1] == pytest.approx(5.0 * 1.0, rel=1e-9)
+
+
+def test_every_sweep_trial_has_its_own_seed():
+    specs = sweep_specs()
+    assert len(specs) == 90
+    assert len({spec.seed for spec in specs}) == 90
+
+
+def test_sweep_writes_each_trial_and_resumes(tmp_path):
+    config = TrialConfig(time_limit=3.0)
+    scenarios = ("user2-elbow",)
+    first = run_sweep(tmp_path, trials=1, scenarios=scenarios, jobs=1, config=config, progress=False)
+    assert [s["method"] for s in first] == list(METHODS)
+    files = sorted(tmp_path.glob("*.json"))
+    assert len(files) == 3 and not list(tmp_path.glob("*.tmp"))
+    stamps = {f: f.stat().st_mtime_ns for f in files}
+    broken = tmp_path / f"{TrialSpec('user2-elbow', 'no_high_priority', 0).name}.json"
+    broken.write_text("{ half a file")
+    again = run_sweep(tmp_path, trials=1, scenarios=scenarios, jobs=1, config=config, progress=False)
+    rerun = [f for f in files if f.stat().st_mtime_ns != stamps[f]]
+    assert rerun == [broken]  # only the unreadable summary was run again
+    assert again[1]["steps_above_4n"] == first[1]["steps_above_4n"]  # same seed, same trial
+    assert load_summary(files[0], config_fingerprint(TrialConfig(time_limit=4.0))) is None  # stale
+
+
+def test_rank_sum_tests_compare_proposed_with_each_ablation():
+    rng = np.random.default_rng(0)
+    summaries = [{"method": m, "mean_force_above_4n": float(rng.normal(5 + 5 * (m == "no_high_priority"), 1)),
+                  "steps_above_4n": int(rng.integers(10, 100)), "success": True, "scenario": "s", "k": 0,
+                  "failure": None} for m in METHODS for _ in range(30)]
+    p = rank_sum_tests(summaries)
+    values = {m: [s["mean_force_above_4n"] for s in summaries if s["method"] == m] for m in METHODS}
+    assert p["p_mean_force_proposed_vs_no_high_priority"] == ranksums(values["proposed"],
+                                                                      values["no_high_priority"]).pvalue
+    assert p["p_mean_force_proposed_vs_no_high_priority"] < 1e-6
+    assert p["p_mean_force_proposed_vs_no_online_update"] > 1e-3
+    figures = sweep_figures(summaries)
+    assert figures["success_trials"] == 90 and figures["success_dressed"]
+    json.dumps(figures)
