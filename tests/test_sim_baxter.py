@@ -1,6 +1,7 @@
 """The simulated Baxter: kinematics, holding, clamping, determinism, bad input."""
 
 import numpy as np
+import pybullet as pb
 import pytest
 
 from dressing.interface import RobotArm
@@ -157,3 +158,21 @@ def test_snapshot_is_an_rgb_image_of_the_robot(robot):
     assert image.std() > 10
     with pytest.raises(ValueError, match="unknown camera 'ceiling'"):
         robot.scene.render("ceiling")
+
+
+def test_without_the_base_collision_meshes_it_is_the_same_robot():
+    readings = []
+    for base_collision in (True, False):
+        with Scene() as scene:
+            robot = Baxter(scene, BaxterConfig(base_collision=base_collision, visual_shapes=False))
+            robot.reset_arm("right", np.array([0.3, -0.4, 0.2, 1.1, -0.3, 0.9, 0.1]))
+            masses = [pb.getDynamicsInfo(robot.body, j, physicsClientId=scene.client)[0]
+                      for j in range(-1, pb.getNumJoints(robot.body, physicsClientId=scene.client))]
+            shapes = pb.getCollisionShapeData(robot.body, -1, physicsClientId=scene.client)
+            meshes = sum(shape[2] == pb.GEOM_MESH for shape in shapes)
+            readings.append((masses, robot.jacobian("right"), robot.gravity_torques("right"), meshes))
+    (m1, J1, g1, base_shapes), (m2, J2, g2, bare_shapes) = readings
+    assert m1 == m2
+    np.testing.assert_array_equal(J1, J2)
+    np.testing.assert_array_equal(g1, g2)
+    assert base_shapes == 2 and bare_shapes == 0  # the torso's and the pedestal's meshes

@@ -275,7 +275,7 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
         robot = Baxter(scene, BaxterConfig(torque_noise_std=SEA_TORQUE_NOISE_STD if config.torque_noise else 0.0,
                                            seed=int(rng.integers(2**31)),
                                            max_joint_acceleration=config.max_joint_acceleration,
-                                           visual_shapes=on_tick is not None))
+                                           visual_shapes=on_tick is not None, base_collision=False))
         user = SimulatedUser(scene, spec)
         user.hold(effort=config.holding_effort)
         camera = SkeletonCamera(user, np.random.default_rng(int(rng.integers(2**31))), CameraConfig())

@@ -17,8 +17,11 @@ an external force (simulation notes in ``PAPER_NOTES.md``).
 
 from __future__ import annotations
 
+import hashlib
 import importlib.metadata
 import math
+import os
+import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -85,6 +88,13 @@ class BaxterConfig:
         Load the URDF's visual meshes (needed only for images). Parsing them
         takes about 1.2 s of the 1.25 s a load costs; the physics is the
         same without them.
+    base_collision : bool
+        Give the torso and the pedestal their collision meshes. These two
+        meshes are the only ones in the URDF (the arms collide as cylinders
+        and boxes) and take about 55 ms of the 70 ms a load costs without
+        visuals; nothing in front of the robot can reach them, so the
+        dressing trials load Baxter without them
+        (:func:`urdf_without_base_collision`).
     """
 
     torque_noise_std: float | tuple[float, ...] = 0.0
@@ -92,6 +102,7 @@ class BaxterConfig:
     max_joint_acceleration: float | None = 2.0
     position_gain: float = 0.05
     visual_shapes: bool = True
+    base_collision: bool = True
 
 
 SEA_TORQUE_NOISE_STD = (0.5, 0.5, 0.5, 0.5, 0.1, 0.1, 0.1)
@@ -130,9 +141,10 @@ class Baxter:
         c = self.client = scene.client
         share = baxter_share_dir()
         pb.setAdditionalSearchPath(str(share), physicsClientId=c)
+        urdf = share / URDF_IN_SHARE if self.config.base_collision else urdf_without_base_collision(share)
         with quiet_stdout():
             self.body = pb.loadURDF(
-                str(share / URDF_IN_SHARE),
+                str(urdf),
                 useFixedBase=True,
                 flags=(pb.URDF_USE_INERTIA_FROM_FILE | pb.URDF_MERGE_FIXED_LINKS
                        | (0 if self.config.visual_shapes else pb.URDF_IGNORE_VISUAL_SHAPES)),
@@ -493,6 +505,34 @@ def clamp_velocities(qdot: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """
     ratio = np.max(np.abs(qdot) / limits)
     return qdot / ratio if ratio > 1.0 else qdot.copy()
+
+
+BASE_COLLISION_LINKS = ("torso", "pedestal")
+"""The links whose collision geometry is a mesh (the rest of Baxter collides as primitives)."""
+
+
+def urdf_without_base_collision(share: Path) -> Path:
+    """Baxter's URDF with the collision elements of :data:`BASE_COLLISION_LINKS` removed.
+
+    Written once per URDF content into the system's temporary folder
+    (atomically, so parallel workers never read half a file), with its
+    ``package://`` mesh references made absolute paths under ``share``.
+    """
+    source = (share / URDF_IN_SHARE).read_bytes()
+    key = hashlib.sha256(source + str(share).encode()).hexdigest()[:12]
+    path = Path(tempfile.gettempdir()) / f"dressing-baxter-{key}.urdf"
+    if not path.exists():
+        root = ET.fromstring(source)
+        for link in root.findall("link"):
+            if link.get("name") in BASE_COLLISION_LINKS:
+                for collision in link.findall("collision"):
+                    link.remove(collision)
+        for mesh in root.iter("mesh"):
+            mesh.set("filename", str(share / mesh.get("filename").removeprefix("package://")))
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        ET.ElementTree(root).write(tmp)
+        tmp.replace(path)
+    return path
 
 
 def fixed_offset(urdf: Path, link: str, ancestor: str) -> tuple[np.ndarray, np.ndarray]:
