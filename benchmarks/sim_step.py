@@ -3,7 +3,9 @@
 Prints the median per-step time of the world with Baxter (both arms under
 their joint controllers), the median time to read one arm's q, q̇ and τ, and
 the time of the model quantities the controller reads each tick (Jacobian,
-gravity torques). Last stdout line: one JSON object.
+gravity torques), and the time to load Baxter: in full, without its visual
+meshes, and without them and the base's two collision meshes (as the
+dressing trials load it). Last stdout line: one JSON object.
 
     python benchmarks/sim_step.py
 """
@@ -13,7 +15,7 @@ import time
 
 import numpy as np
 
-from dressing.sim.baxter import Baxter
+from dressing.sim.baxter import Baxter, BaxterConfig
 from dressing.sim.scene import Scene
 
 
@@ -28,7 +30,21 @@ def median_us(fn, repeats: int, batch: int = 50) -> float:
     return float(np.median(times) * 1e6)
 
 
+def load_ms(config: BaxterConfig) -> float:
+    """Wall time of loading Baxter into a fresh scene, ms (the fastest of 3)."""
+    times = []
+    for _ in range(3):
+        with Scene() as scene:
+            start = time.perf_counter()
+            Baxter(scene, config)
+            times.append(time.perf_counter() - start)
+    return min(times) * 1e3
+
+
 def main() -> None:
+    loads = {"load_full_ms": load_ms(BaxterConfig()),
+             "load_no_visuals_ms": load_ms(BaxterConfig(visual_shapes=False)),
+             "load_trial_ms": load_ms(BaxterConfig(visual_shapes=False, base_collision=False))}
     with Scene() as scene:
         robot = Baxter(scene)
         robot.command_velocities("right", np.array([0.05, -0.05, 0.05, 0.05, 0.0, -0.05, 0.0]))
@@ -46,6 +62,7 @@ def main() -> None:
             "jacobian_us": median_us(lambda: robot.jacobian("right"), repeats=100),
             "gravity_us": median_us(lambda: robot.gravity_torques("right"), repeats=100),
             "time_step_s": scene.time_step,
+            **loads,
         }
     for key, value in figures.items():
         print(f"{key:>15}: {value:.4g}")

@@ -225,14 +225,12 @@ def figure_5_control(results: Mapping, threshold: float = 4.0, peaks: Mapping | 
     peaks : mapping, optional
         Method → times (s) of the force peaks to mark.
     """
-    from dressing.experiments.hierarchical_control import accumulated_force
-
     fig = Figure(figsize=(7.0, 5.2), layout="constrained")
     top, bottom = fig.subplots(2, 1, sharex=True)
     for method, result in reversed(list(results.items())):  # the first method drawn last, on top
         colour, label = METHOD_COLOURS[method], METHOD_LABELS[method]
         top.plot(result.time, result.force_magnitude(), color=colour, lw=1.0, label=label)
-        bottom.plot(result.time, accumulated_force(result), color=colour, lw=1.5, label=label)
+        bottom.plot(result.time, result.accumulated_force(), color=colour, lw=1.5, label=label)
         if peaks is not None and len(peaks.get(method, ())):
             times = np.asarray(peaks[method])
             values = np.interp(times, result.time, result.force_magnitude())

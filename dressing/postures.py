@@ -32,11 +32,9 @@ every problem; :func:`save_postures` writes atomically.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import math
 import os
-import tempfile
 import zipfile
 from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
@@ -44,6 +42,7 @@ from pathlib import Path
 
 import numpy as np
 from dressing import __version__
+from dressing.atomic import atomic_write
 from dressing.sim.human import (CameraConfig, Placement, RandomMotionConfig, arm_postures, make_scenario,
                                 random_motion, skeleton_readout)
 
@@ -291,25 +290,9 @@ def save_postures(path: str | os.PathLike, recording: PostureRecording) -> Path:
               "metadata": np.array(json.dumps(checked.metadata, sort_keys=True))}
     if checked.joint_angles is not None:
         arrays["joint_angles"] = checked.joint_angles.astype(np.float32)
-    descriptor, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(descriptor, "wb") as stream:
-            np.savez_compressed(stream, **arrays)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.chmod(temporary, 0o666 & ~_umask())  # mkstemp makes it private; give it an ordinary file's mode
-        os.replace(temporary, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(temporary)
-        raise
+    with atomic_write(path) as stream:
+        np.savez_compressed(stream, **arrays)
     return path
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 # ------------------------------------------------------------------ recording

@@ -52,7 +52,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
-import tempfile
 import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -63,6 +62,8 @@ import numpy as np
 import scipy.optimize
 from scipy.stats import gaussian_kde
 from threadpoolctl import threadpool_limits
+
+from dressing.atomic import atomic_write
 
 POSTURE_DIM = 9
 """Width of a posture vector (eq 5): hand, elbow, shoulder xyz."""
@@ -635,17 +636,8 @@ class LatentUserModel:
             "grid_density": self.grid_density_,
             "grid_postures": self.grid_postures_,
         }
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as handle:
-                os.fchmod(handle.fileno(), 0o644)  # mkstemp's 0600 would make the model private
-                np.savez(handle, **arrays)
-                handle.flush()
-                os.fsync(handle.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        with atomic_write(path) as stream:
+            np.savez(stream, **arrays)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> LatentUserModel:

@@ -16,7 +16,7 @@ from dressing.experiments.generalizability import (
     sweep_figures,
     sweep_specs,
 )
-from dressing.experiments.hierarchical_control import accumulated_force, force_peaks, run_control_experiment
+from dressing.experiments.hierarchical_control import force_peaks, run_control_experiment
 from dressing.experiments.trial import TrialConfig, TrialResult
 
 
@@ -75,7 +75,8 @@ def test_force_peaks_count_the_collisions_the_robot_registers():
 
 def test_accumulated_force_is_the_integral_over_the_dressing_window():
     result = _synthetic(np.full(101, 5.0))
-    assert accumulated_force(result)[-1] == pytest.approx(5.0 * 1.0, rel=1e-9)
+    assert result.accumulated_force()[-1] == pytest.approx(5.0 * 1.0, rel=1e-9)
+    assert result.metrics()["accumulated_force_ns"] == result.accumulated_force()[-1]
 
 
 def test_every_sweep_trial_has_its_own_seed():

@@ -11,7 +11,7 @@ from dressing.experiments.snapshots import FIG7_MOMENTS, Frame, fig7_frames, fig
 def test_fig7_strip_comes_from_a_real_trial_at_its_events():
     result, frames = fig7_frames("user1-elbow", "proposed", "move_to_fixed", 0, width=160, height=120)
     assert result.success, result.failure
-    assert len(frames) == len(FIG7_MOMENTS)
+    assert sorted(f.label for f in frames) == sorted(FIG7_MOMENTS)
     times = [f.time for f in frames]
     assert times == sorted(times) and times[0] == 0.0
     phases = [f.phase for f in frames]
@@ -19,12 +19,12 @@ def test_fig7_strip_comes_from_a_real_trial_at_its_events():
     for frame in frames:
         assert frame.image.shape == (120, 160, 3) and frame.image.std() > 10  # a picture, not a blank
     assert not np.array_equal(frames[0].image, frames[-1].image)  # the robot moved
-    fig = figure_7_strip(frames, FIG7_MOMENTS)
-    assert len(fig.axes) == len(FIG7_MOMENTS)
+    fig = figure_7_strip(frames)
+    assert [ax.get_title().split("\n")[0] for ax in fig.axes] == [f.label for f in frames]
 
 
 def test_write_gif_names_a_bad_suffix_and_writes_all_frames(tmp_path):
-    frames = [Frame(0.1 * k, "forearm", np.full((8, 8, 3), 40 * k, np.uint8)) for k in range(4)]
+    frames = [Frame(0.1 * k, "forearm", np.full((8, 8, 3), 40 * k, np.uint8), "forearm") for k in range(4)]
     with pytest.raises(ValueError, match="must end in .gif"):
         write_gif(frames, tmp_path / "trial.png")
     with pytest.raises(ValueError, match="no frames"):

@@ -28,6 +28,7 @@ from scipy.stats import ranksums
 from tqdm.auto import tqdm
 
 from dressing.assistant import METHODS
+from dressing.atomic import atomic_write
 from dressing.experiments.hierarchical_control import PERTURBATION, force_peaks
 from dressing.experiments.modeling import MODEL_DIR
 from dressing.experiments.trial import TrialConfig, run_trial
@@ -78,19 +79,17 @@ def config_fingerprint(config: TrialConfig) -> str:
     return digest.hexdigest()[:16]
 
 
-def run_one(spec: TrialSpec, folder: Path, config: TrialConfig) -> dict:
-    """Run one trial and write its summary atomically; returns the summary."""
+def run_one(spec: TrialSpec, folder: Path, config: TrialConfig, fingerprint: str) -> dict:
+    """Run one trial and write its summary, stamped with ``fingerprint``, atomically; returns the summary."""
     result = run_trial(spec.scenario, spec.method, PERTURBATION, spec.seed, config)
     summary = {"scenario": spec.scenario, "method": spec.method, "k": spec.k, "seed": spec.seed,
-               "perturbation": PERTURBATION, "config": config_fingerprint(config),
+               "perturbation": PERTURBATION, "config": fingerprint,
                "success": bool(result.success), "failure": result.failure, "duration_s": result.duration,
                **result.metrics(), "force_peaks": int(force_peaks(result).size),
                "force_tracking_rmse_n": result.force_tracking_rmse(),
                "events": [e for e in result.events if e["kind"] not in ("push_start", "push_end", "controller")]}
-    path = folder / f"{spec.name}.json"
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(summary, indent=1))
-    tmp.replace(path)
+    with atomic_write(folder / f"{spec.name}.json") as stream:
+        stream.write(json.dumps(summary, indent=1).encode())
     return summary
 
 
@@ -137,7 +136,7 @@ def run_sweep(folder: Path, trials: int = TRIALS_PER_METHOD, scenarios=DRESSING_
     bar = tqdm(total=len(specs), initial=len(specs) - len(todo), desc="V-D trials", disable=not progress)
     if todo:
         runner = Parallel(n_jobs=jobs, return_as="generator_unordered")
-        for summary in runner(delayed(run_one)(spec, folder, config) for spec in todo):
+        for summary in runner(delayed(run_one)(spec, folder, config, fingerprint) for spec in todo):
             done[TrialSpec(summary["scenario"], summary["method"], summary["k"])] = summary
             bar.update()
     bar.close()

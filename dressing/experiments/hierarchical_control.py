@@ -42,13 +42,6 @@ def run_control_experiment(seed: int = 0, scenario: str = SCENARIO, perturbation
     return {method: run_trial(scenario, method, perturbation, seed, config) for method in METHODS}
 
 
-def accumulated_force(result: TrialResult) -> np.ndarray:
-    """Fig 5 bottom: ∫|h_ext| dt over the dressing window up to each tick, N·s, shape (T,)."""
-    force = np.where(result.dressing_window(), result.force_magnitude(), 0.0)
-    dt = np.diff(result.time, prepend=result.time[0])
-    return np.cumsum(force * dt)
-
-
 def force_peaks(result: TrialResult) -> np.ndarray:
     """Times (s) of the force peaks of Fig 5: one per collision the robot registered.
 
@@ -75,12 +68,12 @@ def summarise(results: dict[str, TrialResult]) -> dict:
     """The V-C figures per method: success, peaks, peak force, accumulated force and Fig 6's metrics."""
     out = {}
     for method, result in results.items():
-        metrics = result.metrics()
+        metrics, peaks = result.metrics(), force_peaks(result)
         out[method] = {"success": bool(result.success), "failure": result.failure,
-                       "force_peaks": int(force_peaks(result).size),
-                       "peak_times_s": [round(float(t), 2) for t in force_peaks(result)],
+                       "force_peaks": int(peaks.size),
+                       "peak_times_s": [round(float(t), 2) for t in peaks],
                        "peak_force_n": metrics["peak_force_n"],
-                       "accumulated_force_ns": float(accumulated_force(result)[-1]),
+                       "accumulated_force_ns": metrics["accumulated_force_ns"],
                        "mean_force_above_4n": metrics["mean_force_above_4n"],
                        "steps_above_4n": metrics["steps_above_4n"],
                        "force_tracking_rmse_n": result.force_tracking_rmse(),

@@ -19,10 +19,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from dressing.assistant import METHODS
+from dressing.atomic import atomic_write
 from dressing.experiments.generalizability import TrialSpec, run_sweep, sweep_figures
-from dressing.experiments.hierarchical_control import PERTURBATION, force_peaks, run_control_experiment, summarise
+from dressing.experiments.hierarchical_control import PERTURBATION, run_control_experiment, summarise
 from dressing.experiments.modeling import run_modeling, write_modeling_figures
-from dressing.experiments.snapshots import FIG7_MOMENTS, fig7_frames, figure_7_strip
+from dressing.experiments.snapshots import fig7_frames, figure_7_strip
 from dressing.plots import figure_5_control, figure_6_generalizability
 from dressing.sim.baxter import Baxter
 from dressing.sim.human import DRESSING_SCENARIOS
@@ -111,8 +112,9 @@ def reproduce(out: Path, jobs: int = -1, quick: bool = False, progress: bool = T
     written += paths
 
     control = run_control_experiment()
-    peaks = {method: force_peaks(result) for method, result in control.items()}
-    written += _save(figure_5_control(control, peaks=peaks), out, "fig5_control")
+    fig5 = summarise(control)
+    written += _save(figure_5_control(control, peaks={m: row["peak_times_s"] for m, row in fig5.items()}), out,
+                     "fig5_control")
 
     summaries = run_sweep(out / "trials", trials=1 if quick else 5, jobs=jobs, progress=progress)
     sweep = sweep_figures(summaries)
@@ -122,7 +124,7 @@ def reproduce(out: Path, jobs: int = -1, quick: bool = False, progress: bool = T
     fig7_result, frames = fig7_frames(FIG7_TRIAL.scenario, FIG7_TRIAL.method, PERTURBATION, FIG7_TRIAL.seed)
     title = (f"{FIG7_TRIAL.scenario}, {FIG7_TRIAL.method}, seed {FIG7_TRIAL.seed}: "
              f"{'dressed' if fig7_result.success else fig7_result.failure}")
-    written += _save(figure_7_strip(frames, FIG7_MOMENTS, title), out, "fig7_snapshots")
+    written += _save(figure_7_strip(frames, title), out, "fig7_snapshots")
 
     results = {
         "quick": quick,
@@ -131,18 +133,19 @@ def reproduce(out: Path, jobs: int = -1, quick: bool = False, progress: bool = T
         "fig3_support_mass": modeling.support_mass,
         "fig3_subset_sizes": modeling.sizes,
         "fig3_fit_seconds": modeling.fit_seconds,
-        "fig5_peaks": {method: int(p.size) for method, p in peaks.items()},
-        "fig5": summarise(control),
+        "fig5_peaks": {method: row["force_peaks"] for method, row in fig5.items()},
+        "fig5": fig5,
         **sweep,
         "fig7_trial": {"scenario": FIG7_TRIAL.scenario, "method": FIG7_TRIAL.method, "seed": FIG7_TRIAL.seed,
                        "success": bool(fig7_result.success),
-                       "moments_s": {frame_label: frame.time for frame_label, frame in zip(FIG7_MOMENTS, frames)}},
+                       "moments_s": {frame.label: frame.time for frame in frames}},
         "wall_seconds": time.perf_counter() - start,
     }
-    path = out / "results.json"
-    path.write_text(json.dumps(results, indent=2) + "\n")
-    table = out / "results.md"
-    table.write_text(comparison_table(results))
+    path, table = out / "results.json", out / "results.md"
+    with atomic_write(path) as stream:
+        stream.write((json.dumps(results, indent=2) + "\n").encode())
+    with atomic_write(table) as stream:
+        stream.write(comparison_table(results).encode())
     written += [path, table]
     return written, results
 

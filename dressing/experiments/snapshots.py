@@ -17,6 +17,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from dressing.assistant import TickRecord
+from dressing.atomic import atomic_write
 from dressing.experiments.trial import TrialResult, run_trial
 from dressing.sim.scene import Scene
 
@@ -27,11 +28,16 @@ FIG7_MOMENTS = ("initialise", "reach the hand", "user moves", "robot adapts and 
 
 @dataclass(frozen=True)
 class Frame:
-    """One rendered image of a trial: ``time`` s from the start of dressing, ``phase``, RGB ``image`` (H, W, 3)."""
+    """One rendered image of a trial: ``time`` s from the start of dressing, ``phase``, RGB ``image`` (H, W, 3).
+
+    ``label`` names the moment it was asked for (:class:`FrameRecorder` with
+    named times), or is the phase.
+    """
 
     time: float
     phase: str
     image: np.ndarray
+    label: str
 
 
 class FrameRecorder:
@@ -39,9 +45,10 @@ class FrameRecorder:
 
     Parameters
     ----------
-    times : sequence of float, optional
-        Times from the start of dressing (s) to render at: each at the first
-        tick at or after it. Without ``times``, a frame every ``every`` s.
+    times : mapping of str to float, optional
+        Named times from the start of dressing (s) to render at: each at the
+        first tick at or after it, labelled with its name. Without ``times``,
+        a frame every ``every`` s, labelled with the phase.
     every : float
         Frame interval when no ``times`` are given, s.
     camera : str
@@ -54,7 +61,7 @@ class FrameRecorder:
                  height: int = 360):
         if times is None and not every > 0:
             raise ValueError(f"every must be > 0 s, got {every!r}")
-        self.pending = sorted(float(t) for t in times) if times is not None else None
+        self.pending = sorted((float(t), label) for label, t in times.items()) if times is not None else None
         self.every, self.camera, self.width, self.height = every, camera, width, height
         self.frames: list[Frame] = []
         self._next = 0.0
@@ -62,20 +69,19 @@ class FrameRecorder:
     def __call__(self, scene: Scene, record: TickRecord) -> None:
         now = record.time
         if self.pending is not None:
-            while self.pending and now >= self.pending[0] - 1e-9:
-                self.pending.pop(0)
-                self._grab(scene, record, now)
+            while self.pending and now >= self.pending[0][0] - 1e-9:
+                self._grab(scene, record, self.pending.pop(0)[1])
         elif now >= self._next - 1e-9:
             self._next += self.every
-            self._grab(scene, record, now)
+            self._grab(scene, record, record.phase)
 
-    def _grab(self, scene: Scene, record: TickRecord, now: float) -> None:
+    def _grab(self, scene: Scene, record: TickRecord, label: str) -> None:
         image = scene.render(self.camera, self.width, self.height)
-        self.frames.append(Frame(round(now, 6), record.phase, image))
+        self.frames.append(Frame(round(record.time, 6), record.phase, image, label))
 
 
 def fig7_times(result: TrialResult) -> dict[str, float]:
-    """When each moment of Fig 7 happens in a trial, s from the start of dressing.
+    """When each moment of Fig 7 happens in a trial, s from the start of dressing, in :data:`FIG7_MOMENTS` order.
 
     initialise: the start; reach the hand: the sleeve reaches the hand (phase
     ``forearm`` begins); user moves: half a second into the sudden move;
@@ -107,7 +113,7 @@ def fig7_times(result: TrialResult) -> dict[str, float]:
              "user moves": moved + 0.5 if moved is not None else 0.5 * (reach + forearm),
              "robot adapts and re-targets": adapted if adapted is not None else 0.5 * (reach + forearm),
              "forearm dressed": forearm, "end": float(result.time[-1])}
-    return dict(zip(FIG7_MOMENTS, sorted(times[m] for m in FIG7_MOMENTS)))
+    return {moment: times[moment] for moment in FIG7_MOMENTS}
 
 
 def fig7_frames(scenario: str, method: str, perturbation: str | None, seed: int, config=None,
@@ -119,7 +125,7 @@ def fig7_frames(scenario: str, method: str, perturbation: str | None, seed: int,
     result : TrialResult
         The trial (the second run, checked to equal the first).
     frames : list of Frame
-        One frame per moment of :data:`FIG7_MOMENTS`.
+        One frame per moment of :data:`FIG7_MOMENTS`, labelled with it, in time order.
 
     Raises
     ------
@@ -128,32 +134,30 @@ def fig7_frames(scenario: str, method: str, perturbation: str | None, seed: int,
     """
     first = run_trial(scenario, method, perturbation, seed, config)
     times = fig7_times(first)
-    recorder = FrameRecorder(times=list(times.values()), camera=camera, width=width, height=height)
+    recorder = FrameRecorder(times=times, camera=camera, width=width, height=height)
     second = run_trial(scenario, method, perturbation, seed, config, on_tick=recorder)
     if not np.array_equal(first.force_raw, second.force_raw):
         raise RuntimeError("the rendered re-run of the trial differs from the first run")
     return second, recorder.frames
 
 
-def figure_7_strip(frames: list[Frame], labels=FIG7_MOMENTS, title: str | None = None) -> Figure:
-    """Fig 7: the snapshot strip, one panel per moment, labelled with its time.
+def figure_7_strip(frames: list[Frame], title: str | None = None) -> Figure:
+    """Fig 7: the snapshot strip, one panel per frame, captioned with its label and time.
 
     Parameters
     ----------
     frames : list of Frame
         As from :func:`fig7_frames`.
-    labels : sequence of str
-        One caption per frame.
     title : str, optional
     """
-    if len(frames) != len(labels):
-        raise ValueError(f"{len(frames)} frames for {len(labels)} labels")
+    if not frames:
+        raise ValueError("no frames to show")
     fig = Figure(figsize=(2.6 * len(frames), 2.4), layout="constrained")
     axes = fig.subplots(1, len(frames))
-    for ax, frame, label in zip(np.atleast_1d(axes), frames, labels):
+    for ax, frame in zip(np.atleast_1d(axes), frames):
         ax.imshow(frame.image)
         ax.set_axis_off()
-        ax.set_title(f"{label}\nt = {frame.time:.1f} s", fontsize=8)
+        ax.set_title(f"{frame.label}\nt = {frame.time:.1f} s", fontsize=8)
     if title:
         fig.suptitle(title, fontsize=9)
     return fig
@@ -162,7 +166,7 @@ def figure_7_strip(frames: list[Frame], labels=FIG7_MOMENTS, title: str | None =
 def write_gif(frames: list[Frame], path: Path, speed: float = 1.0) -> Path:
     """Write frames as an animated GIF, at ``speed`` × real time.
 
-    The file is written next to ``path`` and moved into place, so a failed
+    Written atomically (:func:`dressing.atomic.atomic_write`): a failed
     write never leaves half a GIF.
     """
     if not frames:
@@ -172,8 +176,7 @@ def write_gif(frames: list[Frame], path: Path, speed: float = 1.0) -> Path:
         raise ValueError(f"{path}: the animation is written as a GIF; the name must end in .gif")
     interval = (frames[1].time - frames[0].time) if len(frames) > 1 else 0.1
     images = [Image.fromarray(frame.image) for frame in frames]
-    tmp = path.with_name(path.name + ".tmp")
-    images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], loop=0,
-                   duration=max(20, int(round(1000 * interval / speed))))
-    tmp.replace(path)
+    with atomic_write(path) as stream:
+        images[0].save(stream, format="GIF", save_all=True, append_images=images[1:], loop=0,
+                       duration=max(20, int(round(1000 * interval / speed))))
     return path

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dressing.atomic import atomic_write
 from dressing.assistant import METHODS, AssistantConfig, DressingAssistant, TickRecord
 from dressing.control import ControllerConfig
 from dressing.experiments.modeling import model_path
@@ -60,7 +61,8 @@ class TrialConfig:
         and 10 solver iterations. Measured on the V-C trial (seed 0,
         proposed) against 200 Hz and 20 iterations: the estimate follows the
         contact force better (RMSE 4.0 N against 9.5 N), the peak is 18.5 N
-        against 21.9 N, and a trial runs about 1.5× faster.
+        against 21.9 N, and a trial runs about 1.5× faster
+        (``benchmarks/trial_settings.py``).
     substeps : int
         Physics steps per control tick.
     camera_frames : int
@@ -83,7 +85,7 @@ class TrialConfig:
         Baxter's joint-controller ramp, rad/s² (:class:`BaxterConfig`); 12
         in trials, so that the damper can reach the arm's speed within about
         0.05 s of a push (with 2 rad/s² the V-C push peaks at 40.6 N against
-        18.5 N, seed 0, proposed).
+        18.5 N, seed 0, proposed: ``benchmarks/trial_settings.py``).
     perturbation : PerturbationConfig
         Speed and timing of the sudden move (peak joint speed 1.0 rad/s: the
         V-C move of about 1 rad in 1.9 s, the hand reaching about 0.5 m/s).
@@ -197,8 +199,13 @@ class TrialResult:
             "mean_force_above_4n": float(above.mean()) if above.size else 0.0,
             "steps_above_4n": int(above.size),
             "peak_force_n": float(force.max()) if force.size else 0.0,
-            "accumulated_force_ns": float(force.sum() * (self.time[1] - self.time[0])) if force.size > 1 else 0.0,
+            "accumulated_force_ns": float(self.accumulated_force()[-1]) if self.time.size else 0.0,
         }
+
+    def accumulated_force(self) -> np.ndarray:
+        """Fig 5 bottom: ∫|h_ext| dt over the dressing window up to each tick, N·s, shape (T,)."""
+        force = np.where(self.dressing_window(), self.force_magnitude(), 0.0)
+        return np.cumsum(force * np.diff(self.time, prepend=self.time[:1]))
 
     def force_tracking_rmse(self) -> float:
         """RMSE of the smoothed estimate against the true contact force over the dressing window, N."""
@@ -225,11 +232,9 @@ class TrialResult:
         return cls(**fields)
 
     def save(self, path: Path) -> None:
-        """Write as JSON, atomically."""
-        path = Path(path)
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(self.to_json()))
-        tmp.replace(path)
+        """Write as JSON, atomically (:func:`dressing.atomic.atomic_write`)."""
+        with atomic_write(path) as stream:
+            stream.write(json.dumps(self.to_json()).encode())
 
 
 def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
@@ -253,7 +258,7 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
     on_tick : callable, optional
         Called as ``on_tick(scene, record)`` after every control tick's
         physics, e.g. to render frames (:mod:`dressing.experiments.snapshots`).
-        Given, Baxter is loaded with its visual meshes (1.2 s more); the
+        Given, Baxter is loaded with its visual meshes (about 0.9 s more); the
         trial itself is the same.
 
     Returns
@@ -299,15 +304,14 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
         perturb_at, relax_at = None, np.inf
         ticks = int(round(config.time_limit / (config.substeps * scene.time_step)))
         finish_ticks = int(round(config.finish_time / (config.substeps * scene.time_step)))
-        for _ in range(ticks):
+        for tick in range(ticks):
             record = assistant.tick()
             scene.step(config.substeps)
             contact = sleeve.contact_force(user.arm) + contact_force_on(robot.body, user.arm, scene.client)
             result.log(record.time, record, contact)
             if on_tick is not None:
                 on_tick(scene, record)
-            if (record.phase != "reach_hand" and result.threaded
-                    and len(result.rows["time"]) % THREAD_CHECK_TICKS == 0):
+            if record.phase != "reach_hand" and result.threaded and (tick + 1) % THREAD_CHECK_TICKS == 0:
                 placement = sleeve_placement(record.sleeve_position, user.posture(), config.sleeve.inner_radius)
                 if not placement.threaded:
                     result.threaded = False

@@ -20,7 +20,6 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 import math
-import os
 import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -29,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as pb
 
+from dressing.atomic import atomic_write
 from dressing.interface import ARM_JOINTS, ARMS
 from dressing.sim.scene import Scene, quiet_stdout
 
@@ -85,14 +85,15 @@ class BaxterConfig:
         motors track the integral of the velocity set-point, so a still
         command holds the arm where it is instead of letting it creep.
     visual_shapes : bool
-        Load the URDF's visual meshes (needed only for images). Parsing them
-        takes about 1.2 s of the 1.25 s a load costs; the physics is the
-        same without them.
+        Load the URDF's visual meshes (needed only for images). Without them
+        a load takes 39 ms instead of 0.93 s (``benchmarks/sim_step.py``);
+        the physics is the same.
     base_collision : bool
         Give the torso and the pedestal their collision meshes. These two
         meshes are the only ones in the URDF (the arms collide as cylinders
-        and boxes) and take about 55 ms of the 70 ms a load costs without
-        visuals; nothing in front of the robot can reach them, so the
+        and boxes); without them a load takes 16 ms instead of 39 ms
+        (``benchmarks/sim_step.py``). Nothing in front of the robot can
+        reach them, so the
         dressing trials load Baxter without them
         (:func:`urdf_without_base_collision`).
     """
@@ -515,7 +516,8 @@ def urdf_without_base_collision(share: Path) -> Path:
     """Baxter's URDF with the collision elements of :data:`BASE_COLLISION_LINKS` removed.
 
     Written once per URDF content into the system's temporary folder
-    (atomically, so parallel workers never read half a file), with its
+    (:func:`dressing.atomic.atomic_write`: parallel workers never read half
+    a file), with its
     ``package://`` mesh references made absolute paths under ``share``.
     """
     source = (share / URDF_IN_SHARE).read_bytes()
@@ -529,9 +531,8 @@ def urdf_without_base_collision(share: Path) -> Path:
                     link.remove(collision)
         for mesh in root.iter("mesh"):
             mesh.set("filename", str(share / mesh.get("filename").removeprefix("package://")))
-        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-        ET.ElementTree(root).write(tmp)
-        tmp.replace(path)
+        with atomic_write(path) as stream:
+            ET.ElementTree(root).write(stream)
     return path
 
 

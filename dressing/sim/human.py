@@ -951,9 +951,9 @@ pushes the sleeve and the gripper in front of it:
 
 * ``"move_to_fixed"``: the V-C move, the arm brought forwards to a fixed
   posture in front of the chest (plane of elevation 60°, elevation 40°,
-  elbow bent to 45°; measured with the elbow bent to 90°, the sleeve, held
-  at a fixed orientation and unable to turn the corner, stuck at the elbow
-  in 26 of the 90 V-D trials);
+  elbow bent to 45°: with the elbow bent to 90° the sleeve, held at a
+  fixed orientation and unable to turn the corner, often stuck at the
+  elbow);
 * ``"grasp_bottle"``: reaching forwards and down to a bottle on a low table
   (elbow opened to 20°, upper arm lowered to 30°: the hand 0.37 m in front
   of the trunk at seat level);
