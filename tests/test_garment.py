@@ -24,9 +24,13 @@ def test_the_sleeve_weight_reaches_the_joint_torques_and_the_ring_follows_the_gr
         body = np.array(pb.getBasePositionAndOrientation(sleeve.body, physicsClientId=scene.client)[0])
         assert np.linalg.norm(centre - body) < 2e-3
         assert np.linalg.norm(axis) == pytest.approx(1.0)
+        taut_centre, taut_axis = sleeve.opening()
+        assert np.linalg.norm(taut_centre - centre) < 2e-3
+        assert float(taut_axis @ axis) > np.cos(np.radians(1.0))
 
 
 ARM = np.array([0.0, 0.0, 0.0, 0.0, -0.25, 0.0, 0.0, -0.55, 0.0])  # hand, elbow, shoulder along -y
+ALONG_ARM = np.array([0.0, 1.0, 0.0])
 
 
 @pytest.mark.parametrize(
@@ -40,12 +44,30 @@ ARM = np.array([0.0, 0.0, 0.0, 0.0, -0.25, 0.0, 0.0, -0.55, 0.0])  # hand, elbow
     ],
 )
 def test_sleeve_placement_on_the_arm(centre, expected):
-    placement = sleeve_placement(np.array(centre), ARM, inner_radius=0.1)
+    placement = sleeve_placement(np.array(centre), ALONG_ARM, ARM, radius=0.1)
     assert (placement.past_hand, placement.past_elbow, placement.at_shoulder) == expected
 
 
 def test_sleeve_placement_reports_arc_length_and_distance():
-    placement = sleeve_placement(np.array([0.03, -0.35, 0.0]), ARM, inner_radius=0.1)
+    placement = sleeve_placement(np.array([0.03, -0.35, 0.0]), ALONG_ARM, ARM, radius=0.1)
     assert placement.arc_length == pytest.approx(0.35)
     assert placement.distance == pytest.approx(0.03)
     assert placement.threaded
+
+
+def test_an_arm_pressing_the_fabric_aside_is_threaded_one_beside_the_opening_is_not():
+    tilted = np.array([0.0, 1.0, 0.5]) / np.linalg.norm([0.0, 1.0, 0.5])
+    aside = sleeve_placement(np.array([0.11, -0.2, 0.0]), tilted, ARM, radius=0.13)
+    assert aside.threaded and aside.distance == pytest.approx(0.11)
+    # the arm lies parallel to the opening's plane, 5 cm from it: within a radius of the centre, not through it
+    beside = sleeve_placement(np.array([0.0, -0.2, 0.05]), np.array([0.0, 0.0, 1.0]), ARM, radius=0.13)
+    assert beside.distance == pytest.approx(0.05)
+    assert not beside.threaded
+
+
+def test_an_opening_around_the_fingers_is_on_the_arm_before_the_hand():
+    centre = np.array([0.0, 0.05, 0.0])
+    assert not sleeve_placement(centre, ALONG_ARM, ARM, radius=0.13).threaded
+    fingers = sleeve_placement(centre, ALONG_ARM, ARM, radius=0.13, ends=(0.09, 0.05))
+    assert fingers.threaded and not fingers.past_hand
+    assert fingers.arc_length == pytest.approx(-0.05)

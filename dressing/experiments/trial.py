@@ -24,9 +24,10 @@ from dressing.assistant import METHODS, AssistantConfig, DressingAssistant, Tick
 from dressing.control import ControllerConfig
 from dressing.experiments.modeling import model_path
 from dressing.sim.baxter import Baxter, BaxterConfig, SEA_TORQUE_NOISE_STD, quat_to_matrix
-from dressing.sim.garment import Sleeve, SleeveConfig, contact_force_on, sleeve_placement
+from dressing.sim.garment import Sleeve, SleeveConfig, SleevePlacement, contact_force_on, sleeve_placement
 from dressing.sim.human import (
     DRESSING_ORIENTATION,
+    HAND_POINT,
     PERTURBATIONS,
     SLEEVE_OFFSET,
     CameraConfig,
@@ -287,7 +288,8 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
         frames = [f for f in (camera.read() for _ in range(config.camera_frames)) if f is not None]
         skeleton = np.mean(frames, axis=0)
         hand, elbow = skeleton[:3], skeleton[3:6]
-        result = _Recorder(scenario, method, perturbation, seed, skeleton, config.assistant.sleeve_offset)
+        result = _Recorder(scenario, method, perturbation, seed, skeleton, config.assistant.sleeve_offset,
+                           config.sleeve, ends=((1.0 - HAND_POINT) * spec.body.hand_length, spec.body.upper_arm_radius))
         for distance in (config.approach_distance, 0.0):
             approach = hand + distance * (hand - elbow) / np.linalg.norm(hand - elbow)
             start = follow_path(robot, approach[None, :], DRESSING_ORIENTATION, SLEEVE_OFFSET,
@@ -312,7 +314,7 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
             if on_tick is not None:
                 on_tick(scene, record)
             if record.phase != "reach_hand" and result.threaded and (tick + 1) % THREAD_CHECK_TICKS == 0:
-                placement = sleeve_placement(record.sleeve_position, user.posture(), config.sleeve.inner_radius)
+                placement = result.placement(*sleeve.opening(), user.posture())
                 if not placement.threaded:
                     result.threaded = False
                     result.event(record.time, "arm_left_sleeve", distance=placement.distance)
@@ -339,10 +341,11 @@ def run_trial(scenario: str, method: str, perturbation: str | None, seed: int,
 class _Recorder:
     """Collects a trial's traces and builds its :class:`TrialResult`."""
 
-    def __init__(self, scenario, method, perturbation, seed, skeleton, sleeve_offset):
+    def __init__(self, scenario, method, perturbation, seed, skeleton, sleeve_offset, sleeve_config, ends):
         self.head = dict(scenario=scenario, method=method, perturbation=perturbation, seed=seed,
                          skeleton=np.asarray(skeleton, float))
         self.offset = np.asarray(sleeve_offset, float)
+        self.sleeve_config, self.ends = sleeve_config, ends
         self.threaded = True
         self.rows = {k: [] for k in ("time", "force_raw", "force_smoothed", "force_deadbanded", "contact_force",
                                      "orientation", "sleeve", "phase")}
@@ -362,6 +365,10 @@ class _Recorder:
         self.events = sorted(self.events + [{"time": e.time, "kind": e.kind, "detail": e.detail} for e in events],
                              key=lambda e: e["time"])
 
+    def placement(self, center, axis, posture) -> SleevePlacement:
+        """Where the opening is on the arm; threaded while the arm crosses it inside the taut ring."""
+        return sleeve_placement(center, axis, posture, self.sleeve_config.opening_radius, self.ends)
+
     def finish(self, scene, user, sleeve, failure) -> TrialResult:
         posture = user.posture()
         success = False
@@ -369,8 +376,7 @@ class _Recorder:
             left = next(e["time"] for e in self.events if e["kind"] == "arm_left_sleeve")
             failure = f"the arm left the sleeve at {left:.2f} s"
         elif sleeve is not None and failure is None:
-            center, _ = sleeve.center_and_axis()
-            placement = sleeve_placement(center, posture, sleeve.config.inner_radius)
+            placement = self.placement(*sleeve.opening(), posture)
             success = bool(placement.at_shoulder)
             if not success:
                 failure = (f"not dressed: sleeve {placement.arc_length:.2f} m along the arm, "

@@ -89,6 +89,11 @@ class SleeveConfig:
         if not np.isclose(np.linalg.norm(self.axis), 1.0):
             raise ValueError(f"axis must be a unit vector, got {self.axis}")
 
+    @property
+    def opening_radius(self) -> float:
+        """The widest the opening gets, m: the taut ring's inner radius, ``inner_radius + slack``."""
+        return self.inner_radius + self.slack
+
 
 class Sleeve:
     """The sleeve opening as two concentric rings of capsules fixed to a Baxter gripper.
@@ -177,6 +182,17 @@ class Sleeve:
         position, orientation = self.robot.task_pose(self.arm, self.offset)
         return position, quat_to_matrix(orientation) @ np.asarray(self.config.axis, float)
 
+    def opening(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centre (3,) m and axis (3,) unit of the taut ring where the physics has it, base frame.
+
+        The ring's constraint gives a little under load (measured: up to 19°
+        and 5 mm while an arm pressed it at 40 N), so this, not
+        :meth:`center_and_axis`, is where the opening really is (for the
+        evaluation).
+        """
+        position, orientation = pb.getBasePositionAndOrientation(self.taut, physicsClientId=self.robot.client)
+        return np.array(position), quat_to_matrix(np.array(orientation)) @ np.asarray(self.config.axis, float)
+
     def contact_force(self, body: int) -> np.ndarray:
         """Total contact force (3,) N, base frame, that ``body`` applies on both rings in the last step."""
         return sum(contact_force_on(ring, body, self.robot.client) for ring in self.bodies)
@@ -203,11 +219,11 @@ class SleevePlacement:
     arc_length : float
         Position along the arm of the point nearest the opening's centre, m:
         0 at the hand, the forearm length at the elbow, the arm length at the
-        shoulder; negative beyond the hand.
+        shoulder; negative over the fingers.
     distance : float
         Distance from the opening's centre to the arm's axis, m.
     threaded : bool
-        The arm's axis passes through the opening (distance < inner radius).
+        The arm's axis crosses the opening's plane inside the opening.
     past_hand, past_elbow, at_shoulder : bool
         Threaded, and the opening beyond the hand / beyond the elbow / within
         ``shoulder_tolerance`` of the shoulder.
@@ -221,36 +237,59 @@ class SleevePlacement:
     at_shoulder: bool
 
 
-def sleeve_placement(center: np.ndarray, posture: np.ndarray, inner_radius: float,
-                     shoulder_tolerance: float = 0.10) -> SleevePlacement:
-    """Locate the opening's centre on the arm ``hand → elbow → shoulder``.
+def sleeve_placement(center: np.ndarray, axis: np.ndarray, posture: np.ndarray, radius: float,
+                     ends: tuple[float, float] = (0.0, 0.0), shoulder_tolerance: float = 0.10) -> SleevePlacement:
+    """Locate the opening on the arm's axis, fingertips → hand → elbow → shoulder.
+
+    The arm is through the opening where its axis crosses the opening's
+    plane inside the opening: the plane, not the distance from the centre,
+    tells an arm that presses the fabric aside (crossing off centre, still
+    inside) from one that has slipped out over the rim (crossing outside, or
+    not at all).
 
     Parameters
     ----------
     center : ndarray, shape (3,)
         Centre of the opening, m, base frame.
+    axis : ndarray, shape (3,)
+        Normal of the opening's plane, base frame (either sign).
     posture : ndarray, shape (9,)
         True hand, elbow and shoulder positions, m, base frame.
-    inner_radius : float
-        Radius of the opening, m.
+    radius : float
+        Radius of the opening, m: in trials the taut ring's
+        (:attr:`SleeveConfig.opening_radius`), how wide the armhole gets
+        when the arm presses the fabric out.
+    ends : tuple of 2 floats
+        How far the arm reaches beyond the hand point (the fingers) and
+        beyond the shoulder point (the shoulder's cap), along its axis, m.
+        In trials those of the simulated arm's capsules: an opening around
+        the fingers is on the arm at a negative arc length, one around the
+        top of the shoulder at an arc length beyond the arm's.
     shoulder_tolerance : float
         How close to the shoulder (along the arm) counts as "at the shoulder", m.
     """
+    center = np.asarray(center, float)
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
     hand, elbow, shoulder = np.asarray(posture, float).reshape(3, 3)
-    forearm = np.linalg.norm(elbow - hand)
-    upper = np.linalg.norm(shoulder - elbow)
-    best = (np.inf, 0.0)
-    for start, end, s0 in ((hand, elbow, 0.0), (elbow, shoulder, forearm)):
+    forearm = float(np.linalg.norm(elbow - hand))
+    upper = float(np.linalg.norm(shoulder - elbow))
+    fingers, cap = ends
+    points = [hand + fingers * (hand - elbow) / forearm, hand, elbow, shoulder,
+              shoulder + cap * (shoulder - elbow) / upper]
+    arcs = [-fingers, 0.0, forearm, forearm + upper, forearm + upper + cap]
+    nearest, crossing = (np.inf, 0.0), np.inf
+    for start, end, s0, s1 in zip(points[:-1], points[1:], arcs[:-1], arcs[1:]):
+        if s1 == s0:
+            continue
         seg = end - start
-        length = np.linalg.norm(seg)
-        t = float(np.dot(center - start, seg) / length**2)
-        t_clamped = min(max(t, 0.0), 1.0)
-        distance = float(np.linalg.norm(center - (start + t_clamped * seg)))
-        arc = s0 + t * length if (s0 == 0.0 and t < 0) else s0 + t_clamped * length
-        if distance < best[0]:
-            best = (distance, arc)
-    distance, arc = best
-    threaded = distance < inner_radius
+        t = min(max(float(np.dot(center - start, seg) / np.dot(seg, seg)), 0.0), 1.0)
+        nearest = min(nearest, (float(np.linalg.norm(center - (start + t * seg))), s0 + t * (s1 - s0)))
+        side_start, side_end = float(np.dot(start - center, axis)), float(np.dot(end - center, axis))
+        if side_start * side_end <= 0.0 and side_start != side_end:
+            u = side_start / (side_start - side_end)
+            crossing = min(crossing, float(np.linalg.norm(start + u * seg - center)))
+    distance, arc = nearest
+    threaded = crossing < radius
     return SleevePlacement(
         arc_length=arc,
         distance=distance,
