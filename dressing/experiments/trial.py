@@ -46,7 +46,8 @@ FORCE_THRESHOLD = 4.0
 
 THREAD_CHECK_TICKS = 10
 """Every this many ticks after the hand is reached, the evaluation checks that the arm is still through the
-opening (true arm pose); a trial whose arm left it fails, wherever the sleeve ends."""
+opening (true arm pose, the ring where the physics has it: :func:`dressing.sim.garment.sleeve_placement`); a trial
+whose arm left it fails, wherever the sleeve ends."""
 
 
 @dataclass(frozen=True)

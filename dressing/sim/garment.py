@@ -126,7 +126,7 @@ class Sleeve:
         self.config = cfg = config or SleeveConfig()
         c = robot.client
         ring = self._ring(cfg.inner_radius, cfg.thickness, visible=True)
-        taut = self._ring(cfg.inner_radius + cfg.slack, cfg.thickness, visible=False)
+        taut = self._ring(cfg.opening_radius, cfg.thickness, visible=False)
         start, orientation = robot.task_pose(arm, np.asarray(cfg.offset))
         link, parent_pos, parent_rot = robot.attachment_frame(arm, np.asarray(cfg.offset))
         self.bodies = ()
