@@ -17,6 +17,7 @@ an external force (simulation notes in ``PAPER_NOTES.md``).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.metadata
 import math
@@ -195,6 +196,7 @@ class Baxter:
         self._motor_force: dict[str, list[float]] = {}
         self._commands_since_force_update = {arm: 0 for arm in ARMS}
         self._holding_still: set[str] = set()
+        self._position_gains, self._velocity_gains = [self.config.position_gain] * 7, [1.0] * 7
         for arm in ARMS:
             self.reset_arm(arm, NEUTRAL_POSTURE[arm])
         self._hold_other_joints()
@@ -329,10 +331,9 @@ class Baxter:
         arm = self._check_arm(arm)
         q_all = self._movable_positions()
         zeros = [0.0] * len(q_all)
-        lin, ang = pb.calculateJacobian(self.body, self._gripper_link[arm], self._point_in_wrist(arm, offset).tolist(),
-                                        q_all, zeros, zeros, physicsClientId=self.client)
-        cols = self._arm_dofs[arm]
-        return np.vstack([np.asarray(lin)[:, cols], np.asarray(ang)[:, cols]])
+        rows = pb.calculateJacobian(self.body, self._gripper_link[arm], self._point_in_wrist(arm, offset).tolist(),
+                                    q_all, zeros, zeros, physicsClientId=self.client)
+        return np.array(rows)[:, :, self._arm_dofs[arm]].reshape(6, 7)
 
     def attachment_frame(self, arm: str, offset: np.ndarray | None = None) -> tuple[int, np.ndarray, np.ndarray]:
         """Where to attach a body to ``arm``'s gripper with ``pybullet.createConstraint``.
@@ -364,10 +365,12 @@ class Baxter:
         position, rotation = self._gripper_in_wrist[arm]
         if offset is None:
             return position
-        key = (arm, tuple(self._check_vector(offset, "offset", 3).tolist()))
-        if key not in self._points_in_wrist:
-            self._points_in_wrist[key] = position + quat_to_matrix(rotation) @ np.array(key[1])
-        return self._points_in_wrist[key]
+        key = (arm, np.asarray(offset, dtype=float).tobytes())
+        point = self._points_in_wrist.get(key)
+        if point is None:
+            offset = self._check_vector(offset, "offset", 3)
+            point = self._points_in_wrist[key] = position + quat_to_matrix(rotation) @ offset
+        return point
 
     # --------------------------------------------------------------- command
     def command_velocities(self, arm: str, qdot: np.ndarray) -> np.ndarray:
@@ -445,7 +448,7 @@ class Baxter:
             pb.setJointMotorControlArray(
                 self.body, self._arm_joints[arm], pb.POSITION_CONTROL,
                 targetPositions=self._reference[arm].tolist(), targetVelocities=new.tolist(),
-                positionGains=[self.config.position_gain] * 7, velocityGains=[1.0] * 7,
+                positionGains=self._position_gains, velocityGains=self._velocity_gains,
                 forces=self._motor_force[arm], physicsClientId=self.client,
             )
             if not new.any() and not previous.any():
@@ -537,7 +540,7 @@ def urdf_without_base_collision(share: Path) -> Path:
 
 
 def fixed_offset(urdf: Path, link: str, ancestor: str) -> tuple[np.ndarray, np.ndarray]:
-    """Pose of ``link`` in ``ancestor``'s frame through the URDF's fixed joints.
+    """Pose of ``link`` in ``ancestor``'s frame through the URDF's fixed joints (parsed once per file and link).
 
     pybullet's ``URDF_MERGE_FIXED_LINKS`` folds fixed links (Baxter's hand and
     gripper endpoint) into their parent; this recovers where they were.
@@ -547,6 +550,12 @@ def fixed_offset(urdf: Path, link: str, ancestor: str) -> tuple[np.ndarray, np.n
     position : ndarray, shape (3,), m
     orientation : ndarray, shape (4,), quaternion xyzw
     """
+    position, rotation = _fixed_offset(Path(urdf), link, ancestor)
+    return position.copy(), rotation.copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _fixed_offset(urdf: Path, link: str, ancestor: str) -> tuple[np.ndarray, np.ndarray]:
     parent_of = {}
     for joint in ET.parse(urdf).getroot().findall("joint"):
         origin = joint.find("origin")

@@ -204,10 +204,11 @@ def contact_force_on(body_a: int, body_b: int, client: int) -> np.ndarray:
     pybullet's contact normal points from B to A, so the force on A is
     ``Σ normalForce · normal``. Friction is not included.
     """
-    total = np.zeros(3)
+    x = y = z = 0.0
     for point in pb.getContactPoints(body_a, body_b, physicsClientId=client):
-        total += point[9] * np.asarray(point[7])
-    return total
+        force, (nx, ny, nz) = point[9], point[7]
+        x, y, z = x + force * nx, y + force * ny, z + force * nz
+    return np.array([x, y, z])
 
 
 @dataclass(frozen=True)
