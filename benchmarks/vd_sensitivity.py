@@ -18,10 +18,7 @@ import tempfile
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
-
-from dressing.assistant import METHODS
-from dressing.experiments.generalizability import METRICS, rank_sum_tests, run_sweep
+from dressing.experiments.generalizability import run_sweep, sweep_figures
 from dressing.experiments.trial import TrialConfig
 
 BASE = TrialConfig()
@@ -36,14 +33,10 @@ def main() -> None:
     figures = {}
     with tempfile.TemporaryDirectory() as folder:
         for name, config in SETTINGS.items():
-            summaries = run_sweep(Path(folder) / name, config=config, progress=False)
-            medians = {metric: {m: float(np.median([s[metric] for s in summaries if s["method"] == m]))
-                                for m in METHODS} for metric in METRICS}
-            figures[name] = {"dressed": sum(bool(s["success"]) for s in summaries), "trials": len(summaries),
-                             "medians": medians, **rank_sum_tests(summaries)}
-            row = figures[name]
-            print(f"{name:>24}: {row['dressed']}/{row['trials']} dressed; steps medians "
-                  + ", ".join(f"{m} {v:.0f}" for m, v in medians["steps_above_4n"].items())
+            sweep = sweep_figures(run_sweep(Path(folder) / name, config=config, progress=False))
+            figures[name] = row = {key: value for key, value in sweep.items() if key != "failures"}
+            print(f"{name:>24}: {row['success_trials']}/{row['trials']} dressed; steps medians "
+                  + ", ".join(f"{m} {v:.0f}" for m, v in row["median_steps_above_4n"].items())
                   + f"; p steps vs no HP {row['p_steps_proposed_vs_no_high_priority']:.2g}, "
                   f"vs no update {row['p_steps_proposed_vs_no_online_update']:.2g}")
     print(json.dumps(figures))

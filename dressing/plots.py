@@ -13,7 +13,9 @@ yellow; densities warmer where denser.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
+from pathlib import Path
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -30,6 +32,14 @@ SUBSET_LABELS = {"healthy": "healthy", "elbow": "elbow-limited", "shoulder": "sh
 
 DENSITY_CMAP = "turbo"
 """Colour map of the latent densities: dark blue (0) to dark red (1), warmer = denser."""
+
+
+def save_figure(fig: Figure, folder: str | os.PathLike, stem: str, dpi: int = 150) -> list[Path]:
+    """Write ``fig`` as ``<folder>/<stem>.png`` (at ``dpi``) and ``.pdf``; returns both paths."""
+    paths = [Path(folder) / f"{stem}.png", Path(folder) / f"{stem}.pdf"]
+    for path in paths:
+        fig.savefig(path, dpi=dpi)
+    return paths
 
 
 def condition_of(name: str) -> str:

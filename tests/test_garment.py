@@ -5,7 +5,7 @@ import pybullet as pb
 import pytest
 
 from dressing.force import estimate_wrench
-from dressing.sim.baxter import Baxter
+from dressing.sim.baxter import Baxter, quat_to_matrix
 from dressing.sim.garment import Sleeve, SleeveConfig, sleeve_placement
 from dressing.sim.scene import Scene
 
@@ -20,7 +20,8 @@ def test_the_sleeve_weight_reaches_the_joint_torques_and_the_ring_follows_the_gr
         np.testing.assert_allclose(force, [0.0, 0.0, -0.2 * 9.81], atol=0.1)
         robot.command_velocities("right", np.array([0.2, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0]))
         scene.step(200)
-        centre, axis = sleeve.center_and_axis()
+        centre, orientation = robot.task_pose("right", sleeve.offset)
+        axis = quat_to_matrix(orientation) @ np.asarray(sleeve.config.axis)
         body = np.array(pb.getBasePositionAndOrientation(sleeve.body, physicsClientId=scene.client)[0])
         assert np.linalg.norm(centre - body) < 2e-3
         assert np.linalg.norm(axis) == pytest.approx(1.0)

@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from dressing.plots import figure_3_latent_space, figure_4_densities
+from dressing.plots import figure_3_latent_space, figure_4_densities, save_figure
 from dressing.postures import DATA_DIR, dataset_for, load_postures
 from dressing.sim.human import DRESSING_SCENARIOS, MODELING_SCENARIOS
 from dressing.user_model import Bandwidth, LatentUserModel, UserModelConfig, fraction_inside
@@ -243,12 +243,7 @@ def write_modeling_figures(result: ModelingResult, folder: str | os.PathLike) ->
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     figures = modeling_figures(result)
-    paths = []
-    for key, figure in figures.items():
-        for suffix in (".png", ".pdf"):
-            path = folder / f"{FIGURE_NAMES[key]}{suffix}"
-            figure.savefig(path, dpi=150)
-            paths.append(path)
+    paths = [path for key, figure in figures.items() for path in save_figure(figure, folder, FIGURE_NAMES[key])]
     return paths, figures
 
 

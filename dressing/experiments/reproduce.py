@@ -24,10 +24,11 @@ from dressing.experiments.generalizability import TrialSpec, run_sweep, sweep_fi
 from dressing.experiments.hierarchical_control import PERTURBATION, run_control_experiment, summarise
 from dressing.experiments.modeling import run_modeling, write_modeling_figures
 from dressing.experiments.snapshots import fig7_frames, figure_7_strip
-from dressing.plots import figure_5_control, figure_6_generalizability
+from dressing.plots import figure_5_control, figure_6_generalizability, save_figure
 from dressing.sim.baxter import Baxter
 from dressing.sim.human import DRESSING_SCENARIOS
 from dressing.sim.scene import Scene
+
 
 def baxter_scene_snapshot(out: Path, seconds: float = 2.0, speed: float = 0.3) -> Path:
     """Move both Baxter arms with velocity commands and save a snapshot.
@@ -79,13 +80,6 @@ PAPER = {
 """The paper's figures (Section V, ../shared/PAPER_NOTES.md) that :func:`comparison_table` sets ours against."""
 
 
-def _save(fig, out: Path, stem: str) -> list[Path]:
-    paths = [out / f"{stem}.png", out / f"{stem}.pdf"]
-    for path in paths:
-        fig.savefig(path, dpi=150)
-    return paths
-
-
 def reproduce(out: Path, jobs: int = -1, quick: bool = False, progress: bool = True) -> tuple[list[Path], dict]:
     """Run every experiment of Section V; return the files written and the results.
 
@@ -113,18 +107,18 @@ def reproduce(out: Path, jobs: int = -1, quick: bool = False, progress: bool = T
 
     control = run_control_experiment()
     fig5 = summarise(control)
-    written += _save(figure_5_control(control, peaks={m: row["peak_times_s"] for m, row in fig5.items()}), out,
+    written += save_figure(figure_5_control(control, peaks={m: row["peak_times_s"] for m, row in fig5.items()}), out,
                      "fig5_control")
 
     summaries = run_sweep(out / "trials", trials=1 if quick else 5, jobs=jobs, progress=progress)
     sweep = sweep_figures(summaries)
-    written += _save(figure_6_generalizability(summaries, DRESSING_SCENARIOS, METHODS), out,
+    written += save_figure(figure_6_generalizability(summaries, DRESSING_SCENARIOS, METHODS), out,
                      "fig6_generalizability")
 
     fig7_result, frames = fig7_frames(FIG7_TRIAL.scenario, FIG7_TRIAL.method, PERTURBATION, FIG7_TRIAL.seed)
     title = (f"{FIG7_TRIAL.scenario}, {FIG7_TRIAL.method}, seed {FIG7_TRIAL.seed}: "
              f"{'dressed' if fig7_result.success else fig7_result.failure}")
-    written += _save(figure_7_strip(frames, title), out, "fig7_snapshots")
+    written += save_figure(figure_7_strip(frames, title), out, "fig7_snapshots")
 
     results = {
         "quick": quick,

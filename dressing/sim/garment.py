@@ -177,18 +177,13 @@ class Sleeve:
         """Centre of the opening in the gripper frame, m, shape (3,)."""
         return np.asarray(self.config.offset, float)
 
-    def center_and_axis(self) -> tuple[np.ndarray, np.ndarray]:
-        """Centre (3,) m and axis (3,) unit of the opening, base frame, from the gripper pose."""
-        position, orientation = self.robot.task_pose(self.arm, self.offset)
-        return position, quat_to_matrix(orientation) @ np.asarray(self.config.axis, float)
-
     def opening(self) -> tuple[np.ndarray, np.ndarray]:
         """Centre (3,) m and axis (3,) unit of the taut ring where the physics has it, base frame.
 
-        The ring's constraint gives a little under load (measured: up to 19°
-        and 5 mm while an arm pressed it at 40 N), so this, not
-        :meth:`center_and_axis`, is where the opening really is (for the
-        evaluation).
+        The ring's fixed constraint gives a little under load: an arm pressing
+        it hard turns it away from the gripper's pose (the controller's
+        task point, ``robot.task_pose(arm, offset)``), so the evaluation
+        reads the opening here.
         """
         position, orientation = pb.getBasePositionAndOrientation(self.taut, physicsClientId=self.robot.client)
         return np.array(position), quat_to_matrix(np.array(orientation)) @ np.asarray(self.config.axis, float)
