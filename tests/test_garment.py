@@ -30,6 +30,25 @@ def test_the_sleeve_weight_reaches_the_joint_torques_and_the_ring_follows_the_gr
         assert float(taut_axis @ axis) > np.cos(np.radians(1.0))
 
 
+def test_the_jacket_pads_the_holding_hand_and_fingers_only():
+    with Scene() as scene:
+        robot = Baxter(scene)
+        config = SleeveConfig(gripper_contact_stiffness=2500.0, gripper_contact_damping=80.0)
+        Sleeve(robot, config)
+        for link in robot.hand_links("right"):
+            damping, stiffness = pb.getDynamicsInfo(robot.body, link, physicsClientId=scene.client)[8:10]
+            assert (stiffness, damping) == (2500.0, 80.0)
+        for link in robot.hand_links("left"):
+            damping, stiffness = pb.getDynamicsInfo(robot.body, link, physicsClientId=scene.client)[8:10]
+            assert stiffness != 2500.0 and damping != 80.0
+
+
+@pytest.mark.parametrize("field, value", [("gripper_contact_stiffness", 0.0), ("gripper_contact_damping", -1.0)])
+def test_a_sleeve_config_with_a_bad_gripper_contact_names_it(field, value):
+    with pytest.raises(ValueError, match=field):
+        SleeveConfig(**{field: value})
+
+
 ARM = np.array([0.0, 0.0, 0.0, 0.0, -0.25, 0.0, 0.0, -0.55, 0.0])  # hand, elbow, shoulder along -y
 ALONG_ARM = np.array([0.0, 1.0, 0.0])
 

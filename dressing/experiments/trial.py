@@ -62,8 +62,8 @@ class TrialConfig:
         The world. In trials: physics at 100 Hz, one step per control tick,
         and 10 solver iterations. Measured on the V-C trial (seed 0,
         proposed) against 200 Hz and 20 iterations: the estimate follows the
-        contact force better (RMSE 4.0 N against 9.5 N), the peak is 18.5 N
-        against 21.9 N, and a trial runs about 1.5× faster
+        contact force better (RMSE 4.0 N against 8.9 N), the peak is 15.8 N
+        against 18.4 N, and a trial runs about 1.5× faster
         (``benchmarks/trial_settings.py``).
     substeps : int
         Physics steps per control tick.
@@ -86,8 +86,8 @@ class TrialConfig:
     max_joint_acceleration : float
         Baxter's joint-controller ramp, rad/s² (:class:`BaxterConfig`); 12
         in trials, so that the damper can reach the arm's speed within about
-        0.05 s of a push (with 2 rad/s² the V-C push peaks at 40.6 N against
-        18.5 N, seed 0, proposed: ``benchmarks/trial_settings.py``).
+        0.05 s of a push (with 2 rad/s² the V-C push peaks at 39.1 N against
+        15.8 N, seed 0, proposed: ``benchmarks/trial_settings.py``).
     perturbation : PerturbationConfig
         Speed and timing of the sudden move (peak joint speed 1.0 rad/s: the
         V-C move of about 1 rad in 1.9 s, the hand reaching about 0.5 m/s).

@@ -176,6 +176,8 @@ class Baxter:
         self._vmax = {arm: np.array([vmax[j] for j in js]) for arm, js in self._arm_joints.items()}
         self._effort = {arm: np.array([effort[j] for j in js]) for arm, js in self._arm_joints.items()}
         self._gripper_link = {arm: self.link_index(f"{arm}_wrist") for arm in ARMS}
+        self._hand_links = {arm: [self._gripper_link[arm]] + [self.link_index(f"{arm[0]}_gripper_{side}_finger")
+                                                               for side in ("l", "r")] for arm in ARMS}
         self._gripper_in_wrist = {arm: fixed_offset(share / URDF_IN_SHARE, f"{arm}_gripper", f"{arm}_wrist")
                                   for arm in ARMS}
         self._wrist_frames = {}
@@ -224,6 +226,10 @@ class Baxter:
     def gripper_link(self, arm: str) -> int:
         """pybullet link index of the link that carries ``arm``'s gripper (the wrist, with the hand merged in)."""
         return self._gripper_link[self._check_arm(arm)]
+
+    def hand_links(self, arm: str) -> list[int]:
+        """pybullet link indices of ``arm``'s hand: the wrist (hand and gripper base merged in), then both fingers."""
+        return list(self._hand_links[self._check_arm(arm)])
 
     def joint_limits(self, arm: str) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper joint limits of ``arm``, rad, shapes (7,)."""

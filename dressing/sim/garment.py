@@ -5,9 +5,10 @@ The armhole of the sleeveless jacket is a ring of capsules with soft contacts
 fabric pulled taut), both fixed to the gripper with pybullet fixed
 constraints, so that every contact between the rings and the user's arm
 reaches the robot's joint torques through the physics (and eq 2 sees it);
-nothing injects a force by hand. The gripper holds the
-ring by its edge: its centre sits at :attr:`SleeveConfig.offset` from the
-gripper endpoint, which is the controller's task point.
+nothing injects a force by hand. The gripper holds the ring by its edge: its
+centre sits at :attr:`SleeveConfig.offset` from the gripper endpoint, which
+is the controller's task point. The jacket's edge in the gripper also pads
+the gripper's hand and fingers, whose contacts with the arm are soft too.
 
 The "where is the sleeve on the arm" tests at the bottom use the true arm pose:
 they are for the evaluation only, never for the controller.
@@ -59,6 +60,16 @@ class SleeveConfig:
         ring chattered between 5 and 45 N during a push).
     contact_damping : float
         Damping of those contacts, N·s/m (ours: 50).
+    gripper_contact_stiffness : float
+        Stiffness of the contacts between the arm and the gripper's hand and
+        fingers, N/m: the jacket's edge the gripper holds lies between them
+        (ours: 3000 N/m, folded fabric, 3 N per mm). With Baxter's rigid
+        fingers, a swinging arm that met them made one-tick contact spikes
+        of 35-60 N: the V-C peak rose above 20 N in 4 of seeds 0-23 (0-1
+        of 24 from 1000 to 10,000 N/m with 50-200 N·s/m, peak medians
+        15.6-16.0 N; development runs, figures in the closing note of issue 8).
+    gripper_contact_damping : float
+        Damping of those contacts, N·s/m (ours: 100).
     slack : float
         How far the fabric gives before it is taut, m: the taut ring's inner
         surface lies this far beyond the soft one's (ours: 0.03 m, 9 N of
@@ -74,6 +85,8 @@ class SleeveConfig:
     friction: float = 0.05
     contact_stiffness: float = 300.0
     contact_damping: float = 50.0
+    gripper_contact_stiffness: float = 3000.0
+    gripper_contact_damping: float = 100.0
     slack: float = 0.03
 
     def __post_init__(self):
@@ -81,9 +94,11 @@ class SleeveConfig:
             raise ValueError("inner_radius, thickness and mass must be > 0")
         if not self.slack > 0:
             raise ValueError(f"slack must be > 0, got {self.slack!r}")
-        if not (self.contact_stiffness > 0 and self.contact_damping >= 0):
-            raise ValueError(f"contact_stiffness must be > 0 and contact_damping >= 0, got "
-                             f"{self.contact_stiffness!r}, {self.contact_damping!r}")
+        for name in ("", "gripper_"):
+            stiffness, damping = getattr(self, f"{name}contact_stiffness"), getattr(self, f"{name}contact_damping")
+            if not (stiffness > 0 and damping >= 0):
+                raise ValueError(f"{name}contact_stiffness must be > 0 and {name}contact_damping >= 0, got "
+                                 f"{stiffness!r}, {damping!r}")
         if self.segments < 6:
             raise ValueError(f"segments must be >= 6, got {self.segments}")
         if not np.isclose(np.linalg.norm(self.axis), 1.0):
@@ -103,7 +118,9 @@ class Sleeve:
     beyond it, is the fabric pulled taut: rigid contacts, invisible, so that
     an arm that has pressed the fabric out by ``slack`` meets a firm opening
     and cannot pass through the rim (a soft ring alone let a sudden move push
-    the arm out through it).
+    the arm out through it). The gripper's hand and fingers get the contact
+    stiffness of the fabric folded over them
+    (:attr:`SleeveConfig.gripper_contact_stiffness`).
 
     Parameters
     ----------
@@ -144,6 +161,9 @@ class Sleeve:
         pb.changeDynamics(self.body, -1, contactStiffness=cfg.contact_stiffness, contactDamping=cfg.contact_damping,
                           physicsClientId=c)
         pb.setCollisionFilterPair(self.body, self.taut, -1, -1, 0, physicsClientId=c)
+        for link in robot.hand_links(arm):
+            pb.changeDynamics(robot.body, link, contactStiffness=cfg.gripper_contact_stiffness,
+                              contactDamping=cfg.gripper_contact_damping, physicsClientId=c)
 
     def _ring(self, inner_radius: float, thickness: float, visible: bool) -> tuple[int, int]:
         """Collision and visual shapes (ids) of a ring of capsules about the opening's axis, in the ring's frame."""
