@@ -30,17 +30,27 @@ def test_the_sleeve_weight_reaches_the_joint_torques_and_the_ring_follows_the_gr
         assert float(taut_axis @ axis) > np.cos(np.radians(1.0))
 
 
+def _hand_contacts(robot, arm):
+    """(stiffness, damping) of each of ``arm``'s hand links as pybullet has them."""
+    return [tuple(pb.getDynamicsInfo(robot.body, link, physicsClientId=robot.client)[9:7:-1])
+            for link in robot.hand_links(arm)]
+
+
 def test_the_jacket_pads_the_holding_hand_and_fingers_only():
     with Scene() as scene:
         robot = Baxter(scene)
-        config = SleeveConfig(gripper_contact_stiffness=2500.0, gripper_contact_damping=80.0)
-        Sleeve(robot, config)
-        for link in robot.hand_links("right"):
-            damping, stiffness = pb.getDynamicsInfo(robot.body, link, physicsClientId=scene.client)[8:10]
-            assert (stiffness, damping) == (2500.0, 80.0)
-        for link in robot.hand_links("left"):
-            damping, stiffness = pb.getDynamicsInfo(robot.body, link, physicsClientId=scene.client)[8:10]
-            assert stiffness != 2500.0 and damping != 80.0
+        left = _hand_contacts(robot, "left")
+        Sleeve(robot, SleeveConfig(gripper_contact_stiffness=2500.0, gripper_contact_damping=80.0))
+        assert _hand_contacts(robot, "right") == [(2500.0, 80.0)] * 3
+        assert _hand_contacts(robot, "left") == left
+
+
+def test_without_padding_the_gripper_keeps_its_rigid_contacts():
+    with Scene() as scene:
+        robot = Baxter(scene)
+        right = _hand_contacts(robot, "right")
+        Sleeve(robot, SleeveConfig(gripper_contact_stiffness=None, gripper_contact_damping=-1.0))
+        assert _hand_contacts(robot, "right") == right
 
 
 @pytest.mark.parametrize("field, value", [("gripper_contact_stiffness", 0.0), ("gripper_contact_damping", -1.0)])

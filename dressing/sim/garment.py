@@ -60,16 +60,17 @@ class SleeveConfig:
         ring chattered between 5 and 45 N during a push).
     contact_damping : float
         Damping of those contacts, N·s/m (ours: 50).
-    gripper_contact_stiffness : float
+    gripper_contact_stiffness : float or None
         Stiffness of the contacts between the arm and the gripper's hand and
         fingers, N/m: the jacket's edge the gripper holds lies between them
-        (ours: 3000 N/m, folded fabric, 3 N per mm). With Baxter's rigid
-        fingers, a swinging arm that met them made one-tick contact spikes
-        of 35-60 N: the V-C peak rose above 20 N in 4 of seeds 0-23 (0-1
-        of 24 from 1000 to 10,000 N/m with 50-200 N·s/m, peak medians
-        15.6-16.0 N; development runs, figures in the closing note of issue 8).
+        (ours: 3000 N/m, folded fabric, 3 N per mm); None keeps Baxter's
+        rigid contacts. With the rigid fingers, a swinging arm that met them
+        made one-tick contact spikes of 35-60 N: the V-C peak rose above
+        20 N in 4 of seeds 0-23, and in 0-1 of 24 from 1000 to 10,000 N/m
+        with 50-200 N·s/m (``benchmarks/gripper_contact.py``).
     gripper_contact_damping : float
-        Damping of those contacts, N·s/m (ours: 100).
+        Damping of those contacts, N·s/m (ours: 100); unused with a None
+        stiffness.
     slack : float
         How far the fabric gives before it is taut, m: the taut ring's inner
         surface lies this far beyond the soft one's (ours: 0.03 m, 9 N of
@@ -85,7 +86,7 @@ class SleeveConfig:
     friction: float = 0.05
     contact_stiffness: float = 300.0
     contact_damping: float = 50.0
-    gripper_contact_stiffness: float = 3000.0
+    gripper_contact_stiffness: float | None = 3000.0
     gripper_contact_damping: float = 100.0
     slack: float = 0.03
 
@@ -94,10 +95,12 @@ class SleeveConfig:
             raise ValueError("inner_radius, thickness and mass must be > 0")
         if not self.slack > 0:
             raise ValueError(f"slack must be > 0, got {self.slack!r}")
-        for name in ("", "gripper_"):
-            stiffness, damping = getattr(self, f"{name}contact_stiffness"), getattr(self, f"{name}contact_damping")
+        contacts = [("contact", self.contact_stiffness, self.contact_damping)]
+        if self.gripper_contact_stiffness is not None:
+            contacts.append(("gripper_contact", self.gripper_contact_stiffness, self.gripper_contact_damping))
+        for name, stiffness, damping in contacts:
             if not (stiffness > 0 and damping >= 0):
-                raise ValueError(f"{name}contact_stiffness must be > 0 and {name}contact_damping >= 0, got "
+                raise ValueError(f"{name}_stiffness must be > 0 and {name}_damping >= 0, got "
                                  f"{stiffness!r}, {damping!r}")
         if self.segments < 6:
             raise ValueError(f"segments must be >= 6, got {self.segments}")
@@ -161,9 +164,10 @@ class Sleeve:
         pb.changeDynamics(self.body, -1, contactStiffness=cfg.contact_stiffness, contactDamping=cfg.contact_damping,
                           physicsClientId=c)
         pb.setCollisionFilterPair(self.body, self.taut, -1, -1, 0, physicsClientId=c)
-        for link in robot.hand_links(arm):
-            pb.changeDynamics(robot.body, link, contactStiffness=cfg.gripper_contact_stiffness,
-                              contactDamping=cfg.gripper_contact_damping, physicsClientId=c)
+        if cfg.gripper_contact_stiffness is not None:
+            for link in robot.hand_links(arm):
+                pb.changeDynamics(robot.body, link, contactStiffness=cfg.gripper_contact_stiffness,
+                                  contactDamping=cfg.gripper_contact_damping, physicsClientId=c)
 
     def _ring(self, inner_radius: float, thickness: float, visible: bool) -> tuple[int, int]:
         """Collision and visual shapes (ids) of a ring of capsules about the opening's axis, in the ring's frame."""
