@@ -18,6 +18,7 @@ import asyncio
 import concurrent.futures
 import contextlib
 import logging
+import signal
 import time
 from collections.abc import Callable
 
@@ -132,14 +133,25 @@ def _client(scheduler: str):
         raise SweepError(f"cannot reach the Dask scheduler {scheduler}: {_first_line(err)}") from None
 
 
+def _leave_ctrl_c_to_the_sweep() -> None:
+    """A local worker's start: ignore SIGINT, which a terminal's Ctrl-C sends to the worker too.
+
+    The sweep's own process catches it, says so in one line and stops the
+    workers; a worker that caught it as well would print its own traceback.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _local(jobs: int, task: Callable, tasks: dict):
-    from joblib import Parallel, delayed
+    from joblib import Parallel, delayed, parallel_config
     from joblib.externals.loky.process_executor import TerminatedWorkerError
 
     try:
-        yield from Parallel(n_jobs=jobs, return_as="generator_unordered")(
-            delayed(task)(trial, fp) for fp, trial in tasks.items()
-        )
+        with parallel_config(backend="loky", initializer=_leave_ctrl_c_to_the_sweep):
+            results = Parallel(n_jobs=jobs, return_as="generator_unordered")(
+                delayed(task)(trial, fp) for fp, trial in tasks.items()
+            )
+        yield from results
     except TerminatedWorkerError as err:
         raise SweepInterrupted(f"a local worker was killed ({str(err).splitlines()[0]})") from None
 
