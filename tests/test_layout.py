@@ -255,11 +255,20 @@ CITED_SECTION = re.compile(r"(docs/[\w-]+\.md)`*,\s*\"([^\"]+)\"")
 NOT_COMMITTED = ("data/robots/", "docs/_build")
 """Paths the code cites that are not this repository's files: other repositories' (Klampt's and Rethink's robot
 files) and the documentation build's output."""
+CLIMBING_PATH = re.compile(r"\.\./([\w-]+)/")
+"""A relative path one level up (``../docs/``): from a notebook or a site page, so it must name a folder of this
+repository or of the built site."""
+SITE_FOLDERS = ("api", "chapters")
 
 
 def cited(text: str) -> tuple[list[str], list[tuple[str, str]]]:
     """The repository files (``docs/layout.md``, ``benchmarks/faults.py``, ...) and page sections a text cites."""
     return CITED_FILE.findall(text), CITED_SECTION.findall(text)
+
+
+def is_ours(folder: str) -> bool:
+    """Whether ``folder`` is a folder of this repository or of its built site."""
+    return (ROOT / folder).is_dir() or folder in SITE_FOLDERS
 
 
 def has_section(page: str, title: str) -> bool:
@@ -280,10 +289,17 @@ def test_every_file_and_section_the_code_cites_exists():
         files = [f for f in files if not f.startswith(NOT_COMMITTED)]
         missing += [f"{path.name}: {f}" for f in files if not (ROOT / f).exists()]
         missing += [f"{path.name}: {p}, {t!r}" for p, t in sections if not has_section((ROOT / p).read_text(), t)]
-        missing += [f"{path.name}: {word}" for word in ("PAPER_NOTES", 'README, "') if word in text]
+        missing += [f"{path.name}: ../{d}/" for d in CLIMBING_PATH.findall(text) if not is_ours(d)]
+        if 'README, "' in text:
+            missing.append(f"{path.name}: a README section (they moved to docs/)")
+    for path in [ROOT / "README.md", *(ROOT / "docs").glob("*.md"), *(ROOT / "notebooks").glob("*.ipynb")]:
+        missing += [f"{path.name}: ../{d}/" for d in CLIMBING_PATH.findall(path.read_text()) if not is_ours(d)]
     assert not missing, missing
     assert cited('see ``docs/lab_notes.md``, "Eq 2\'s filter"') == (
         ["docs/lab_notes.md"],
         [("docs/lab_notes.md", "Eq 2's filter")],
     )
+    assert [d for d in CLIMBING_PATH.findall("../docs/a.md, ../api/b.html, ../notes/c.md") if not is_ours(d)] == [
+        "notes"
+    ]
     assert has_section("## Eq 2's filter (`x`)", "Eq 2's filter") and not has_section("Eq 2's filter", "Eq 2's filter")
