@@ -35,7 +35,7 @@ joint controller in its safe state instead of relaxing to Baxter's zero-g,
 ``--ride-through-ticks 0`` without the ride-through on the last trusted force
 (:class:`dressing.safe_state.FaultGuard`), to compare them.
 
-Last stdout line: one JSON object with ``cells``, ``worst_extra_peak_n``,
+Last stdout line: one JSON object with ``cells``, ``worst_extra_peak_n``, ``median_extra_during_push_n``,
 ``detected_within_ticks`` (fault → the latest detection over its cells, ticks;
 None if never detected), ``worst_peak_n``, ``fault_free_firings``,
 ``fault_free_largest_torque_change_nm``, ``fault_free_largest_offset_residual_nm``
@@ -274,6 +274,7 @@ def main() -> None:
         "ride_through_ticks": args.ride_through_ticks,
         "cells": cells,
         "worst_extra_peak_n": max(row["extra_peak_n"] for row in cells),
+        "median_extra_during_push_n": float(np.median([r["extra_peak_n"] for r in cells if r["when"] == WHEN[0]])),
         "worst_peak_n": max(row["peak_contact_n"] for row in cells),
         "detected_within_ticks": detected,
         "over_iso_limit": sum(row["peak_contact_n"] > ISO_LIMIT_N for row in cells),
@@ -285,7 +286,8 @@ def main() -> None:
         "extra_peak_by_offset_n": by_offset,
     }
     print(
-        f"worst extra peak {figures['worst_extra_peak_n']:.1f} N; worst peak {figures['worst_peak_n']:.1f} N; "
+        f"worst extra peak {figures['worst_extra_peak_n']:.1f} N (median during the push "
+        f"{figures['median_extra_during_push_n']:.1f} N); worst peak {figures['worst_peak_n']:.1f} N; "
         f"above ISO/TS 15066 {figures['over_iso_limit']}; detected late {figures['late_detections']}; "
         f"failed without naming a fault {figures['failed']}; detected within (ticks) {detected}"
     )

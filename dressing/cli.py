@@ -219,6 +219,7 @@ def _reproduce(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int
         comparison_markdown,
         reproduce,
     )
+    from dressing.experiments.sweep import SweepError, SweepInterrupted
 
     if args.jobs == 0 or args.jobs < -1:
         parser.error(f"--jobs must be a positive number of workers or -1 (all cores), got {args.jobs}")
@@ -230,7 +231,14 @@ def _reproduce(parser: argparse.ArgumentParser, args: argparse.Namespace) -> int
         except ValueError as err:
             parser.error(f"{source}: not a results.json file ({err})")
     start = time.perf_counter()
-    written, results = reproduce(args.out, jobs=args.jobs, quick=args.quick, resume=args.resume)
+    try:
+        written, results = reproduce(args.out, jobs=args.jobs, quick=args.quick, resume=args.resume)
+    except SweepInterrupted as err:
+        print(f"dressing reproduce: {err}", file=sys.stderr)
+        return SWEEP_INTERRUPTED
+    except SweepError as err:
+        print(f"dressing reproduce: error: {err}", file=sys.stderr)
+        return 2
     for path in written:
         print(f"wrote {path}")
     print((args.out / "results.md").read_text())

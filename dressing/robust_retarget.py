@@ -12,10 +12,10 @@ from the true one in 39 % of draws (``benchmarks/retarget_sensitivity.py``;
 this module's choice: 7 %).
 
 This module keeps eq 8's posterior (prior f̂ on the grid, eq 8's feasible
-set with its widening rule) and changes the decision: the robot drives to one
-joint (the elbow while the forearm is dressed, the shoulder while the upper
-arm is), so the loss of a choice is the squared distance from its joint to
-the true one. The posterior's expected loss of grid posture k is
+set with its widening rule) and changes the decision. A choice is judged at
+one joint, the phase's target (the elbow while the forearm is dressed, the
+shoulder while the upper arm is, the waypoint standing off it), so the loss
+of a choice is the squared distance from its joint to the true one. The posterior's expected loss of grid posture k is
 
     R(k) = Σ_j w_j ||p_k − p_j||² = ||p_k − p̄||² + Σ_j w_j ||p_j − p̄||²,
 
@@ -49,11 +49,16 @@ import math
 
 import numpy as np
 
+from dressing.arm_posture import JOINTS, PHASE_JOINT
 from dressing.phases import Phase
 from dressing.trajectory import FeasibleSet, TrajectoryUpdater
 
-TARGET_JOINT = {Phase.FOREARM: slice(3, 6), Phase.UPPER_ARM: slice(6, 9)}
-"""Columns of a posture (9,) that hold the phase's target joint: the elbow, then the shoulder (Section IV-C)."""
+TARGET_JOINT = {
+    phase: slice(3 * JOINTS.index(joint), 3 * JOINTS.index(joint) + 3)
+    for phase, joint in PHASE_JOINT.items()
+    if phase is not Phase.REACH_HAND
+}
+"""Columns of a posture (9,) that hold a re-target's joint: the elbow, then the shoulder (Section IV-C)."""
 
 
 def posterior_weights(density: np.ndarray, feasible: np.ndarray) -> np.ndarray:
@@ -123,8 +128,8 @@ class MinimumRiskSelector(TrajectoryUpdater):
         -------
         index : int
         detail : dict
-            ``spread_m``: the posterior's expected distance of the chosen
-            joint from the true one, sqrt(R(k)), m: how unsure the choice is.
+            ``spread_m``: the posterior's root-mean-square distance of the
+            chosen joint from the true one, sqrt(R(k)), m: how unsure the choice is.
         """
         rows = np.flatnonzero(feasible.mask)
         weights = posterior_weights(self._density, feasible.mask)[rows]

@@ -9,6 +9,7 @@ aside) is not executed a second time: its nbmake item is deselected, and ``tests
 that executed copy's pages and outputs. Without the variable every notebook runs under nbmake.
 """
 
+import functools
 import json
 import os
 import tempfile
@@ -62,8 +63,12 @@ def vc_trial():
 
 @pytest.fixture(scope="session")
 def with_fault():
-    """``with_fault(fault)``: the V-C trial of ``vc_trial`` with ``fault`` injected into the dressing arm."""
+    """``with_fault(fault)``: the V-C trial of ``vc_trial`` with ``fault`` injected into the dressing arm.
 
+    Each fault's trial runs once per session (trials are deterministic; two tests ask for the same spike).
+    """
+
+    @functools.cache
     def run(fault):
         return run_trial(
             "user1-shoulder", "proposed", "move_to_fixed", 0, robot_wrapper=lambda robot: FaultyRobot(robot, fault)

@@ -528,9 +528,7 @@ def eq8_selection():
     state = trajectory_update()
     updater, cases = state["updater"], state["cases"]
     choices = {name: updater.select(gripper, phase) for name, (_, gripper, phase) in cases.items()}
-    return plots.eq8_selection_figure(
-        shoulder_model(), updater, cases, choices, state["config"].arm_radius, state["standoff"]
-    )
+    return plots.eq8_selection_figure(shoulder_model(), updater, cases, choices, state["standoff"])
 
 
 def select_sweep():

@@ -1,12 +1,15 @@
 """``dressing reproduce``: it recomputes, writes the same bytes twice, compares with a reference (issues 9, 18)."""
 
+import fcntl
 import json
+import os
 from pathlib import Path
 
 import pytest
 
 from dressing.cli import main
 from dressing.experiments.reproduce import REFERENCE, compare_results, comparison_markdown
+from dressing.experiments.sweep_folder import LOCK, folder_lock
 from dressing.methods import ALL_METHODS
 
 KEYS = (
@@ -120,3 +123,23 @@ def test_an_unwritable_output_is_one_line_naming_it_and_exit_status_2(argv, caps
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and argv[-1] in err and "Traceback" not in err
+
+
+def test_a_folder_another_process_holds_is_refused_in_one_line_before_anything_runs(tmp_path, capsys):
+    out = tmp_path / "figures"
+    out.mkdir()
+    descriptor = os.open(out / LOCK, os.O_RDWR | os.O_CREAT)
+    fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    try:
+        assert main(["reproduce", "--quick", "--out", str(out)]) == 2
+    finally:
+        os.close(descriptor)
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{out} is in use by another sweep" in err
+    assert sorted(p.name for p in out.iterdir()) == [LOCK]
+
+
+def test_reproduce_s_own_sweep_takes_the_folder_it_holds(tmp_path):
+    with folder_lock(tmp_path), folder_lock(tmp_path):
+        assert (tmp_path / LOCK).read_text().startswith(f"pid {os.getpid()}")
+    assert (tmp_path / LOCK).read_text() == ""

@@ -78,7 +78,10 @@ def test_minimum_risk_index_is_the_least_expected_squared_error_among_positive_w
     np.testing.assert_allclose(mean, weights @ joints)
 
 
-def test_the_choice_is_deterministic():
+def test_the_choice_is_deterministic_and_a_tie_goes_to_the_first_posture_in_grid_order():
+    mirrored = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 3.0, 0.0]])
+    assert minimum_risk_index(mirrored[:2], np.array([0.5, 0.5]))[0] == 0
+    assert minimum_risk_index(mirrored[[2, 0, 1]], np.array([0.0, 0.5, 0.5]))[0] == 1
     density, postures = edge_grid(np.random.default_rng(0))
     first = MinimumRiskSelector(density, postures).select(P_G, "upper_arm")
     again = MinimumRiskSelector(density.copy(), postures.copy()).select(P_G.copy(), "upper_arm")

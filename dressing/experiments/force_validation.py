@@ -149,7 +149,7 @@ def moving_false_positives(model: str, speed: float = 0.08, length: float = 0.5)
         scene.step(10 * LOOP.substeps(scene.time_step))
         start, orientation = arm.pose()
         target = start + np.array([0.0, length, 0.0])
-        ticks, readings = int((length / speed + 2.0) * LOOP.rate_hz), []
+        ticks, readings = LOOP.ticks(length / speed + 2.0), []
         LOOP.run(scene, lambda: readings.append(arm.tick(target, orientation)[0].force), ticks)
         reached = np.linalg.norm(arm.pose()[0] - target)
         if reached > 0.02:

@@ -1,8 +1,8 @@
 """Section V-D: the generalizability sweep (Fig 6, the rank-sum tests).
 
 Six scenarios (four users; elbow, shoulder and elbow+shoulder limitations)
-× four methods (the paper's three and ``tracking``) × five trials = 120
-trials, each with its own seed (the V-D seed rule,
+× five methods (the paper's three, ``tracking`` and ``min_risk``) × five
+trials = 150 trials, each with its own seed (the V-D seed rule,
 :func:`dressing.experiments.sweep_spec.vd_seed`), each user with the model
 fitted to the scenario's own recording (``data/models``). Every trial follows
 the V-C protocol: the user moves suddenly to a fixed posture while the

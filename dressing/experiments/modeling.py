@@ -16,7 +16,7 @@ space with a KDE (eq 6, Fig 4). The paper's two observations, which
 2. the elbow+shoulder subset lies in the overlap of the elbow and the
    shoulder subsets (:attr:`ModelingResult.inside_elbow_and_shoulder`).
 
-"Lies inside" is measured with :func:`dressing.user_model.fraction_inside`:
+"Lies inside" is measured with :func:`dressing.latent_density.fraction_inside`:
 the fraction of a subset's latent points inside the 99 % highest-density
 region of the KDE of the other subset(s) (:data:`SUPPORT_MASS`). Why 99 %:
 the support of a recording is where its user goes, and a KDE is positive
@@ -176,7 +176,7 @@ def containment(
     mass : float
         Mass of the highest-density region taken as a support, in (0, 1).
     bandwidth : {"scott", "silverman"} or float
-        KDE bandwidth rule (:func:`dressing.user_model.latent_density`).
+        KDE bandwidth rule (:func:`dressing.latent_density.latent_density`).
 
     Returns
     -------
@@ -197,7 +197,7 @@ def containment(
 
 def split_half_containment(points: np.ndarray, mass: float = SUPPORT_MASS, bandwidth: Bandwidth = "scott") -> float:
     """How well a recording contains itself: the mean over its two halves in time of the fraction of one inside
-    the other's support (:func:`dressing.user_model.fraction_inside`).
+    the other's support (:func:`dressing.latent_density.fraction_inside`).
 
     Parameters
     ----------

@@ -38,6 +38,7 @@ from dressing.experiments.hierarchical_control import (
 from dressing.experiments.modeling import run_modeling, write_modeling_figures
 from dressing.experiments.snapshots import fig7_frames, figure_7_strip
 from dressing.experiments.sweep import run_sweep
+from dressing.experiments.sweep_folder import folder_lock
 from dressing.experiments.sweep_spec import vd_seed
 from dressing.methods import ALL_METHODS, METHODS, OURS
 from dressing.plots import (
@@ -132,71 +133,76 @@ def reproduce(
         Keep the V-D summaries in ``out/trials`` that an interrupted run of
         the same code and configuration wrote; compute the rest. By default
         every trial is computed.
+
+    Raises
+    ------
+    SweepError
+        If another run holds ``out`` (:func:`dressing.experiments.sweep_folder.folder_lock`, held for the whole run).
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    written = [baxter_scene_snapshot(out, seconds=1.0 if quick else 2.0)]
+    with folder_lock(out):
+        written = [baxter_scene_snapshot(out, seconds=1.0 if quick else 2.0)]
 
-    modeling = run_modeling(quick=quick)
-    paths, _ = write_modeling_figures(modeling, out)
-    written += paths
+        modeling = run_modeling(quick=quick)
+        paths, _ = write_modeling_figures(modeling, out)
+        written += paths
 
-    control = run_control_experiment()
-    fig5 = summarise(control)
-    written += save_figure(
-        figure_5_control(
-            control,
-            peaks={m: row["peak_times_s"] for m, row in fig5.items()},
-            labels={m: row["peak_context"] for m, row in fig5.items()},
-        ),
-        out,
-        "fig5_control",
-    )
+        control = run_control_experiment()
+        fig5 = summarise(control)
+        written += save_figure(
+            figure_5_control(
+                control,
+                peaks={m: row["peak_times_s"] for m, row in fig5.items()},
+                labels={m: row["peak_context"] for m, row in fig5.items()},
+            ),
+            out,
+            "fig5_control",
+        )
 
-    run = run_sweep(vd_spec(1 if quick else TRIALS_PER_METHOD), out, jobs=jobs, progress=progress, resume=resume)
-    summaries = run.summaries
-    written += [out / "table.parquet", out / "table.csv"]
-    sweep = sweep_figures(summaries)
-    written += save_figure(
-        figure_6_generalizability(summaries, DRESSING_SCENARIOS, ALL_METHODS), out, "fig6_generalizability"
-    )
-    written += save_figure(figure_6_segments(summaries, ALL_METHODS), out, "fig6_segments")
+        run = run_sweep(vd_spec(1 if quick else TRIALS_PER_METHOD), out, jobs=jobs, progress=progress, resume=resume)
+        summaries = run.summaries
+        written += [out / "table.parquet", out / "table.csv"]
+        sweep = sweep_figures(summaries)
+        written += save_figure(
+            figure_6_generalizability(summaries, DRESSING_SCENARIOS, ALL_METHODS), out, "fig6_generalizability"
+        )
+        written += save_figure(figure_6_segments(summaries, ALL_METHODS), out, "fig6_segments")
 
-    fig7_result, frames = fig7_frames(FIG7_TRIAL.scenario, FIG7_TRIAL.method, PERTURBATION, FIG7_TRIAL.seed)
-    title = (
-        f"{FIG7_TRIAL.scenario}, {FIG7_TRIAL.method}, seed {FIG7_TRIAL.seed}: "
-        f"{'dressed' if fig7_result.success else fig7_result.failure}"
-    )
-    written += save_figure(figure_7_strip(frames, title), out, "fig7_snapshots")
+        fig7_result, frames = fig7_frames(FIG7_TRIAL.scenario, FIG7_TRIAL.method, PERTURBATION, FIG7_TRIAL.seed)
+        title = (
+            f"{FIG7_TRIAL.scenario}, {FIG7_TRIAL.method}, seed {FIG7_TRIAL.seed}: "
+            f"{'dressed' if fig7_result.success else fig7_result.failure}"
+        )
+        written += save_figure(figure_7_strip(frames, title), out, "fig7_snapshots")
 
-    results = {
-        "quick": quick,
-        "trials_computed": run.computed,
-        "trials_resumed": run.resumed,
-        "fig3_inside_healthy": modeling.inside_healthy,
-        "fig3_healthy_split_half": modeling.healthy_split_half,
-        "fig3_containment_vs_baseline": modeling.containment_vs_baseline,
-        "fig3_elbow_shoulder_in_intersection": modeling.inside_elbow_and_shoulder,
-        "fig3_support_mass": modeling.support_mass,
-        "fig3_subset_sizes": modeling.sizes,
-        "fig5_peaks": {method: row["force_peaks"] for method, row in fig5.items()},
-        "fig5": fig5,
-        **sweep,
-        "fig7_trial": {
-            "scenario": FIG7_TRIAL.scenario,
-            "method": FIG7_TRIAL.method,
-            "seed": FIG7_TRIAL.seed,
-            "success": bool(fig7_result.success),
-            "moments_s": {frame.label: frame.time for frame in frames},
-        },
-    }
-    path, table = out / "results.json", out / "results.md"
-    with atomic_write(path) as stream:
-        stream.write((json.dumps(results, indent=2) + "\n").encode())
-    with atomic_write(table) as stream:
-        stream.write(comparison_table(results).encode())
-    written += [path, table]
-    return written, results
+        results = {
+            "quick": quick,
+            "trials_computed": run.computed,
+            "trials_resumed": run.resumed,
+            "fig3_inside_healthy": modeling.inside_healthy,
+            "fig3_healthy_split_half": modeling.healthy_split_half,
+            "fig3_containment_vs_baseline": modeling.containment_vs_baseline,
+            "fig3_elbow_shoulder_in_intersection": modeling.inside_elbow_and_shoulder,
+            "fig3_support_mass": modeling.support_mass,
+            "fig3_subset_sizes": modeling.sizes,
+            "fig5_peaks": {method: row["force_peaks"] for method, row in fig5.items()},
+            "fig5": fig5,
+            **sweep,
+            "fig7_trial": {
+                "scenario": FIG7_TRIAL.scenario,
+                "method": FIG7_TRIAL.method,
+                "seed": FIG7_TRIAL.seed,
+                "success": bool(fig7_result.success),
+                "moments_s": {frame.label: frame.time for frame in frames},
+            },
+        }
+        path, table = out / "results.json", out / "results.md"
+        with atomic_write(path) as stream:
+            stream.write((json.dumps(results, indent=2) + "\n").encode())
+        with atomic_write(table) as stream:
+            stream.write(comparison_table(results).encode())
+        written += [path, table]
+        return written, results
 
 
 def _p(value: float) -> str:

@@ -17,6 +17,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from dressing.experiments.sweep import grid_columns
+from dressing.methods import METHODS
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -54,10 +57,8 @@ class Claim:
     significant: bool = True
 
 
-_PAPER_THREE = ("proposed", "no_high_priority", "no_online_update")
-
 CLAIMS = (
-    Claim("R1", "mean force above 4 N: proposed below position control", "mean_force_above_4n", *_PAPER_THREE[:2]),
+    Claim("R1", "mean force above 4 N: proposed below position control", "mean_force_above_4n", *METHODS[:2]),
     Claim(
         "R2",
         "mean force above 4 N: proposed and no update not different",
@@ -66,9 +67,9 @@ CLAIMS = (
         "no_online_update",
         significant=False,
     ),
-    Claim("R3", "steps above 4 N: proposed below position control", "steps_above_4n", *_PAPER_THREE[:2]),
+    Claim("R3", "steps above 4 N: proposed below position control", "steps_above_4n", *METHODS[:2]),
     Claim("R3b", "steps above 4 N: proposed below no update", "steps_above_4n", "proposed", "no_online_update"),
-    Claim("R5", "every trial of the paper's three methods dresses", None, _PAPER_THREE),
+    Claim("R5", "every trial of the paper's three methods dresses", None, METHODS),
     Claim("R5p", "every proposed trial dresses", None, ("proposed",)),
     Claim("T", "steps above 4 N: tracking below proposed (ours)", "steps_above_4n", "tracking", "proposed"),
     Claim("Tf", "mean force above 4 N: tracking below proposed (ours)", "mean_force_above_4n", "tracking", "proposed"),
@@ -113,7 +114,7 @@ def world_parameters(table: pd.DataFrame) -> pd.DataFrame:
     """
     import pandas as pd
 
-    columns = list(table.columns[1 : list(table.columns).index("scenario")])
+    columns = [name for name in grid_columns(table) if name != "world"]
     first = table.groupby("world", sort=True).first()
     out = {"perturbation": first.perturbation}
     for name in columns:

@@ -363,8 +363,9 @@ def stored_summaries(spec: SweepSpec, out: str | Path) -> list[dict | None]:
     read a committed run only while it is current.
     """
     source, folder = source_fingerprint(), Path(out) / "trials"
-    fingerprints = [trial_fingerprint(row, source) for row in spec.rows()]
-    return [load_summary(folder / trial_file(row, fp), fp) for row, fp in zip(spec.rows(), fingerprints)]
+    rows = spec.rows()
+    fingerprints = [trial_fingerprint(row, source) for row in rows]
+    return [load_summary(folder / trial_file(row, fp), fp) for row, fp in zip(rows, fingerprints)]
 
 
 def _columns(summary: dict, prefix: str = "") -> dict:
@@ -447,7 +448,7 @@ def compare(table: pd.DataFrame, by=None, metric=METRICS) -> pd.DataFrame:
     """The rank-sum tests of ``dressing reproduce`` between methods, within each group of rows.
 
     The pairs of :func:`dressing.experiments.comparisons.method_pairs`
-    (proposed against each ablation, tracking against proposed) that the
+    (proposed against each ablation, each of ours against proposed) that the
     group holds; two-sided Wilcoxon rank-sum (:func:`scipy.stats.ranksums`)
     over the group's trials, a trial without the value (None) left out.
 

@@ -49,6 +49,11 @@ def is_int(value) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
+def is_number(value) -> bool:
+    """Whether a TOML value is a number, whole or not (not a boolean)."""
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
 def finite(value) -> bool:
     """Whether a TOML value holds no infinite or NaN number, in its lists and tables too."""
     if isinstance(value, float):
@@ -183,13 +188,13 @@ def convert(kind, value):
         return value
     if kind is int and is_int(value):
         return value
-    if kind is float and isinstance(value, int | float) and not isinstance(value, bool):
+    if kind is float and is_number(value):
         return float(value)
     if kind is str and isinstance(value, str):
         return value
     if kind in NAMED_VALUES and isinstance(value, str) and value in NAMED_VALUES[kind][1]:
         return NAMED_VALUES[kind][0](value)
-    if kind in NAMED_VALUES and isinstance(value, int | float) and not isinstance(value, bool):
+    if kind in NAMED_VALUES and is_number(value):
         return NAMED_VALUES[kind][2](float(value))
     if isinstance(kind, type) and issubclass(kind, Enum) and value in {member.value for member in kind}:
         return kind(value)

@@ -25,19 +25,30 @@ LOCK = ".lock"
 """The lock file's name in a sweep's output folder."""
 
 
+_HELD: set[Path] = set()
+"""The folders whose lock this process holds."""
+
+
 @contextlib.contextmanager
 def folder_lock(out: str | Path):
     """Create ``out`` if needed and hold its lock for the block.
 
+    A block inside another of the same process and folder (``dressing
+    reproduce`` holding its folder around its V-D sweep) holds it already.
+
     Raises
     ------
     SweepError
-        If another sweep holds it (that sweep's files are left as they are).
+        If another process holds it (that run's files are left as they are).
     OSError
         If the folder or its lock file cannot be made.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    held = out.resolve()
+    if held in _HELD:
+        yield
+        return
     descriptor = os.open(out / LOCK, os.O_RDWR | os.O_CREAT, 0o666)
     try:
         try:
@@ -50,9 +61,11 @@ def folder_lock(out: str | Path):
         stamp = time.strftime("%Y-%m-%d %H:%M:%S")
         os.ftruncate(descriptor, 0)
         os.pwrite(descriptor, f"pid {os.getpid()} on {socket.gethostname()}, since {stamp}\n".encode(), 0)
+        _HELD.add(held)
         try:
             yield
         finally:
+            _HELD.discard(held)
             os.ftruncate(descriptor, 0)
     finally:
         os.close(descriptor)

@@ -52,6 +52,7 @@ from dressing.experiments.sweep_fields import (
     finite,
     is_group,
     is_int,
+    is_number,
     recorded,
     toml_text,
     with_field,
@@ -195,7 +196,7 @@ def _elements(name: str, kind, specs: list, fail) -> Draw:
     if not specs or not any(count in (len(specs), ...) for count in counts):
         fail(f"{where}: {name} takes {describe(kind)}; a list draws one element of it per entry")
     parts = tuple(
-        _distribution(f"{name}[{i}]", float, {"choice": [spec]} if _is_number(spec) else spec, fail, check=False)
+        _distribution(f"{name}[{i}]", float, {"choice": [spec]} if is_number(spec) else spec, fail, check=False)
         for i, spec in enumerate(specs)
     )
     for bounds in zip(*(part.values[:1] + part.values[-1:] for part in parts)):
@@ -242,7 +243,7 @@ def _distribution(name: str, kind, spec, fail, check: bool = True) -> Draw:
         return _choice(name, kind, arguments, where, fail, check)
     if name == MOVE:
         fail(f"{where}: the sudden move is drawn with choice = [...] of {', '.join(MOVES)}")
-    if not (isinstance(arguments, list) and len(arguments) == 2 and all(map(_is_number, arguments))):
+    if not (isinstance(arguments, list) and len(arguments) == 2 and all(map(is_number, arguments))):
         fail(f"{where}: give the bounds as [low, high], two numbers")
     low, high = map(float, arguments)
     if not low < high:
@@ -292,7 +293,3 @@ def _check(name: str, setting, where: str, fail):
         with_field(TrialConfig(), name, setting)
     except ValueError as err:
         fail(f"{where}: {err}")
-
-
-def _is_number(value) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)

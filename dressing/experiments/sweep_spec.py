@@ -18,8 +18,9 @@ A spec is a TOML file::
     "robot.torque_noise_std" = { log_uniform = [0.2, 1.0] }
 
 Each grid value is converted to the type the field is annotated with: a
-number for a float, a list for a tuple, the name of a level for
-``user_impedance`` (:meth:`ArmImpedance.at_level`), an enumeration's value
+number for a float, a list for a tuple, the name of a level or a stiffness
+factor for ``user_impedance`` (:meth:`ArmImpedance.at_level`,
+:meth:`ArmImpedance.at_factor`), an enumeration's value
 for an enumeration (``assistant.safe_state = ["hold"]``). TOML has no null: a
 field that may be None takes its other type. Every field of
 :class:`TrialConfig` may be swept: the trial derives what depends on it (the

@@ -1,7 +1,7 @@
 """Figures of the user model and the trajectory update (notebooks 05, 06 and 08).
 
 Latent maps with the support of a set of latent points (its 99 % highest-density
-region, the rule of :func:`dressing.user_model.fraction_inside`), Fig 3 drawn
+region, the rule of :func:`dressing.latent_density.fraction_inside`), Fig 3 drawn
 in facets over the healthy support, the reconstructed postures of the latent
 grid, eq 8's feasible set, and the healthy recording's coverage of the joint
 ranges. Each function returns a :class:`~dressing.plots.base.ShownFigure`.
@@ -41,7 +41,7 @@ _OUTLINED = [patheffects.Stroke(linewidth=2.4, foreground="k"), patheffects.Norm
 def support_region(grid_latent: np.ndarray, points: np.ndarray, mass: float = 0.99) -> tuple[np.ndarray, float]:
     """The KDE of ``points`` (eq 6) on a latent grid and the level that bounds their ``mass`` highest-density region.
 
-    The region is the rule of :func:`dressing.user_model.fraction_inside`:
+    The region is the rule of :func:`dressing.latent_density.fraction_inside`:
     where the density is at least its ``1 - mass`` quantile over the points
     themselves.
 
@@ -230,7 +230,6 @@ def eq8_selection_figure(
     updater,
     cases: Mapping[str, tuple],
     choices: Mapping[str, object],
-    arm_radius: float,
     shoulder_standoff: float,
 ) -> ShownFigure:
     """Eq 8's feasible grid points on the latent map and the chosen posture in 3-D, one row per gripper position.
@@ -240,13 +239,11 @@ def eq8_selection_figure(
     model : LatentUserModel
         The model the updater was built from (its grid and density).
     updater : TrajectoryUpdater
-        The updater that chose (its ``distances``).
+        The updater that chose: its feasible set is drawn (:meth:`TrajectoryUpdater.feasible_set`).
     cases : mapping of str to (arm, gripper, phase)
         Case name → the current arm (9,), the gripper position (3,) and the phase.
     choices : mapping of str to TargetChoice
         Case name → ``updater.select(gripper, phase)``.
-    arm_radius : float
-        dr of eq 8, m.
     shoulder_standoff : float
         How far short of ŷ*'s shoulder the upper-arm phase drives, m
         (:attr:`dressing.assistant.AssistantConfig.shoulder_standoff`): the
@@ -257,14 +254,14 @@ def eq8_selection_figure(
     fig = ShownFigure(figsize=(13, 5.2 * len(cases)), layout="constrained")
     for row, (name, (arm, gripper, phase)) in enumerate(cases.items()):
         choice = choices[name]
-        d = updater.distances(gripper)
-        feasible = (d > arm_radius) & (d < choice.distance_bound)
+        eq8 = updater.feasible_set(gripper)
+        feasible, d = eq8.mask, np.sqrt(eq8.distance2)
         ax = fig.add_subplot(len(cases), 2, 2 * row + 1)
         plot_latent_density(ax, grid, density)
         first, second, image = grid_image(grid, feasible.astype(float))
         ax.contourf(first, second, image, levels=[0.5, 1.5], colors="white", alpha=0.45)
         first, second, distance = grid_image(grid, d)
-        bounds = {"dr": (arm_radius, "k", []), "dl": (choice.distance_bound, "w", _OUTLINED)}
+        bounds = {"dr": (updater.config.arm_radius, "k", []), "dl": (eq8.bound, "w", _OUTLINED)}
         for value, colour, outline in bounds.values():
             contour = ax.contour(first, second, distance, levels=[value], colors=[colour], linewidths=1.2)
             contour.set_path_effects(outline)
