@@ -32,9 +32,10 @@ any feasible posture), and the time a query takes. Then the targets: at
 median error more than 1 cm worse than eq 7's. The last stdout line is one
 JSON object ``{"paper_policy": "proposed", "robust_policy": "min_risk",
 "policies": {name: {"flip_rate": {"0.005": x, "0.01": x, "0.02": x,
-"0.03": x}, "median_error_m": x, "by_scenario": {scenario: {...}}}}}``;
+"0.03": x}, "median_error_m": x, "by_scenario": {scenario: {...}}}},
+"query_time": {name: {"median_us": x, "p99_us": x, "median_over_eq7": x}}}``;
 ``median_error_m`` is at the recorded P_g, the flip rates pool every state's
-draws. About 3 minutes for the 30 V-D states on one core.
+draws; a query's time is also given as a ratio to eq 7's in the same run. About 3 minutes for the 30 V-D states on one core.
 
     python benchmarks/retarget_sensitivity.py [--set vd] [--draws 200] [--seed 2017]
 """
@@ -302,7 +303,11 @@ def main() -> None:
         flips = ", ".join(f"{float(r) * cm:g} cm {v:.3f}" for r, v in figures["flip_rate"].items())
         print(f"all {name:>13}: median error at P_g {figures['median_error_m'] * cm:.1f} cm; flip rate {flips}")
     for name, t in timing.items():
-        print(f"query time {name:>13}: median {t['median_us']:.0f} us, p99 {t['p99_us']:.0f} us")
+        t["median_over_eq7"] = t["median_us"] / timing[PAPER]["median_us"]
+        print(
+            f"query time {name:>13}: median {t['median_us']:.0f} us ({t['median_over_eq7']:.2f}x eq 7's in this run), "
+            f"p99 {t['p99_us']:.0f} us"
+        )
     verdict = targets(policies)
     excess = verdict.pop("worst_scenario_excess_m")
     print(
@@ -311,7 +316,7 @@ def main() -> None:
         f"{verdict['no_scenario_median_1cm_worse_under_jitter']} (worst excess {excess['jitter'] * cm:+.1f} cm), "
         f"at P_g {verdict['no_scenario_median_1cm_worse_at_pg']} (worst excess {excess['at_pg'] * cm:+.1f} cm)"
     )
-    print(json.dumps({"paper_policy": PAPER, "robust_policy": ROBUST, "policies": policies}))
+    print(json.dumps({"paper_policy": PAPER, "robust_policy": ROBUST, "policies": policies, "query_time": timing}))
 
 
 if __name__ == "__main__":
