@@ -35,7 +35,8 @@ JSON object ``{"paper_policy": "proposed", "robust_policy": "min_risk",
 "0.03": x}, "median_error_m": x, "by_scenario": {scenario: {...}}}},
 "query_time": {name: {"median_us": x, "p99_us": x, "median_over_eq7": x}}}``;
 ``median_error_m`` is at the recorded P_g, the flip rates pool every state's
-draws; a query's time is also given as a ratio to eq 7's in the same run. About 3 minutes for the 30 V-D states on one core.
+draws; a query's time is also given as a ratio to eq 7's in the same run.
+About 3 minutes for the 30 V-D states on one core.
 
     python benchmarks/retarget_sensitivity.py [--set vd] [--draws 200] [--seed 2017]
 """
