@@ -75,10 +75,20 @@ def workers(address: str, n: int = 2) -> list[subprocess.Popen]:
 
 
 def sweep(spec: Path, out: Path, *options: str) -> subprocess.Popen:
-    """``dressing sweep`` in a session of its own (its loky workers too), as a terminal's Ctrl-C reaches them."""
+    """``dressing sweep`` in a session of its own (its loky workers too), as a terminal's Ctrl-C reaches them.
+
+    Started with SIGINT at its default, as from a terminal: a test run that was itself started in the
+    background of a script inherits SIGINT ignored, and the sweep would never see the Ctrl-C.
+    """
     argv = [sys.executable, "-m", "dressing.cli", "sweep", str(spec), "--out", str(out), "--quiet", *options]
     return subprocess.Popen(
-        argv, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+        argv,
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
 
 
